@@ -1,0 +1,83 @@
+//! `edm`: the command-line client of the Enhanced Disturbance Map tools.
+
+mod bench_cmd;
+mod model_cmd;
+mod values;
+mod z2_cmd;
+
+use clap::{Parser, Subcommand};
+
+/// Spacecraft attitude disturbance of robot-arm motion (Enhanced Disturbance Map,
+/// Torres & Dubowsky): models, the disturbance matrix Z2, benchmarks.
+///
+/// Every --model takes a path to a .toml or .urdf file, or the name of a built-in model
+/// (table1_two_link, table2_three_link, spatial_three_link, arm7_large_spacecraft, dual_arm).
+/// Units are SI, angles in radians, vectors in spacecraft body axes. Set RUST_LOG=debug for
+/// more detail on stderr.
+#[derive(Debug, Parser)]
+#[command(name = "edm", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Load, validate, inspect or convert a model.
+    #[command(subcommand)]
+    Model(model_cmd::ModelCommand),
+    /// Compute Z2, its singular values and null space, and the wheel terms for one joint state.
+    Z2(z2_cmd::Z2Args),
+    /// Measure the kernel's per-cycle cost in-process.
+    #[command(subcommand)]
+    Bench(bench_cmd::BenchCommand),
+}
+
+fn main() -> std::process::ExitCode {
+    restore_default_sigpipe();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model(c) => model_cmd::run(c),
+        Command::Z2(a) => z2_cmd::run(a),
+        Command::Bench(c) => bench_cmd::run(c),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Loads a model by path or built-in name, reporting its warnings.
+pub(crate) fn load_model(spec: &str) -> anyhow::Result<edm_model::Model> {
+    let out = edm_model::builtin::resolve(spec)?;
+    for w in &out.warnings {
+        tracing::warn!("{w}");
+    }
+    Ok(out.model)
+}
+
+/// Output format of commands that print results.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Format {
+    Text,
+    Json,
+}
+
+/// `edm … | head` must end quietly like any Unix tool, not panic on a closed pipe: Rust
+/// ignores SIGPIPE by default, so restore the default action.
+fn restore_default_sigpipe() {
+    // SAFETY: setting a signal disposition to SIG_DFL at start-up, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}

@@ -1,0 +1,52 @@
+//! `Z = −A⁻¹B` and `Z2`.
+//!
+//! `A = [[m·I, −[h]×], [[h]×, J]]` (h = m·c the first moment, J the rotational inertia about
+//! the spacecraft origin), so its Cholesky factorisation splits in two: the linear block is
+//! `m·I` and the angular block is the Schur complement `S = J − m([c]ᵀ[c])`, the system
+//! inertia about its centre of mass. Solving by blocks:
+//! `Z2 = −S⁻¹ (B_ω − c × B_v)` and `Z1 = −B_v/m + c × Z2` (column by column).
+//! This is exactly the block Cholesky solve of `A Z = −B`, with a 3×3 Cholesky of `S` instead
+//! of a 6×6 one (the tests check it against a full 6×6 Cholesky).
+
+use edm_model::Model;
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{KernelError, check_vector};
+use crate::kinematics::forward_kinematics_unchecked;
+use crate::momentum::momentum_blocks_unchecked;
+use crate::workspace::Workspace;
+
+/// Computes `A`, `B`, `Z` (and `S`, the system centre of mass) at `q`.
+pub fn disturbance_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
+    ws.check_model(model)?;
+    check_vector("q", q, ws.n)?;
+    forward_kinematics_unchecked(ws, q);
+    momentum_blocks_unchecked(ws);
+    disturbance_matrix_unchecked(ws)
+}
+
+/// The block solve; `A` and `B` are current.
+pub(crate) fn disturbance_matrix_unchecked(ws: &mut Workspace) -> Result<(), KernelError> {
+    let root = ws.composite[0];
+    let m = root.mass;
+    let c = root.first_moment / m;
+    let s = root.rot_origin - m * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
+    ws.schur = s;
+    ws.system_com_b = c;
+    let chol = s
+        .cholesky()
+        .ok_or(KernelError::InertiaNotPositiveDefinite)?;
+    for j in 0..ws.n {
+        let b = ws.b.column(j);
+        let bv: Vector3<f64> = b.fixed_rows::<3>(0).into_owned();
+        let bw: Vector3<f64> = b.fixed_rows::<3>(3).into_owned();
+        let k = bw - c.cross(&bv);
+        let z2 = -chol.solve(&k);
+        let z1 = -bv / m + c.cross(&z2);
+        ws.k.column_mut(j).copy_from(&k);
+        let mut zc = ws.z.column_mut(j);
+        zc.fixed_rows_mut::<3>(0).copy_from(&z1);
+        zc.fixed_rows_mut::<3>(3).copy_from(&z2);
+    }
+    Ok(())
+}

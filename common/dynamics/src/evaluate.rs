@@ -1,0 +1,38 @@
+//! The per-cycle evaluation: everything the disturbance service needs, no heap allocation.
+
+use edm_model::Model;
+
+use crate::disturbance::disturbance_matrix_unchecked;
+use crate::error::{KernelError, check_vector};
+use crate::kinematics::forward_kinematics_unchecked;
+use crate::momentum::momentum_blocks_unchecked;
+use crate::wheel::wheel_terms_unchecked;
+use crate::workspace::Workspace;
+
+/// Joint positions (rad or m), rates (/s) and accelerations (/s²), in the model's joint order.
+#[derive(Debug, Clone, Copy)]
+pub struct JointState<'a> {
+    pub q: &'a [f64],
+    pub qd: &'a [f64],
+    pub qdd: &'a [f64],
+}
+
+/// Computes `A`, `B`, `Z`, `Z2`, the SVD, rank, nullity and null basis of `Z2`, `ω_b`,
+/// `h_w,b` and `τ_w,b` for one joint state. Inputs are checked first (length, finiteness);
+/// on error the workspace results are unspecified.
+pub fn evaluate(
+    model: &Model,
+    ws: &mut Workspace,
+    state: JointState<'_>,
+) -> Result<(), KernelError> {
+    ws.check_model(model)?;
+    check_vector("q", state.q, ws.n)?;
+    check_vector("qd", state.qd, ws.n)?;
+    check_vector("qdd", state.qdd, ws.n)?;
+    forward_kinematics_unchecked(ws, state.q);
+    momentum_blocks_unchecked(ws);
+    disturbance_matrix_unchecked(ws)?;
+    ws.svd.decompose(&ws.z)?;
+    wheel_terms_unchecked(ws, state.qd, state.qdd);
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! Typed model errors. Every validation error names the file and the element.
+
+use std::fmt;
+
+/// Where an element was declared: the file, the element ("joint 'q2'") and, when known, the line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Location {
+    pub file: String,
+    pub element: String,
+    pub line: Option<usize>,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{}: {}", self.file, line, self.element),
+            None => write!(f, "{}: {}", self.file, self.element),
+        }
+    }
+}
+
+/// Errors from loading a model.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("{path}: cannot read the model file: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("model '{spec}': no such file, and not a built-in model (built-ins: {builtins})")]
+    NotFound { spec: String, builtins: String },
+    #[error("{path}: unknown model format (expected a .toml or .urdf file)")]
+    UnknownFormat { path: String },
+    #[error("{file}: not a valid model file: {message}")]
+    Syntax { file: String, message: String },
+    #[error("{at}: {problem}")]
+    Invalid { at: Location, problem: Problem },
+}
+
+impl ModelError {
+    /// The validation problem, if this is a validation error (used by tests and tools).
+    pub fn problem(&self) -> Option<&Problem> {
+        match self {
+            ModelError::Invalid { problem, .. } => Some(problem),
+            _ => None,
+        }
+    }
+}
+
+/// What is wrong with a model element.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Problem {
+    #[error("mass {0} kg is negative")]
+    NegativeMass(f64),
+    #[error("the total mass of the system is {0} kg; it must be positive")]
+    NonPositiveTotalMass(f64),
+    #[error("{what} is not a finite number")]
+    NonFinite { what: String },
+    #[error("inertia tensor is not symmetric (largest asymmetry {asymmetry:e} kg·m²)")]
+    NonSymmetricInertia { asymmetry: f64 },
+    #[error(
+        "inertia tensor is not positive definite (principal moments {0:?} kg·m²); a massless \
+         link may have an all-zero inertia"
+    )]
+    InertiaNotPositiveDefinite([f64; 3]),
+    #[error(
+        "principal moments {0:?} kg·m² break the triangle inequality (each must be at most the \
+         sum of the other two): no rigid body has this inertia"
+    )]
+    InertiaTriangleInequality([f64; 3]),
+    #[error(
+        "no body has a positive-definite rotational inertia, so the system inertia is singular"
+    )]
+    NoRotationalInertia,
+    #[error("joint axis is zero")]
+    ZeroAxis,
+    #[error("unknown joint type '{0}' (supported: revolute, continuous, prismatic, fixed)")]
+    UnknownJointType(String),
+    #[error(
+        "joint type '{0}' is not supported inside the arm: only the spacecraft (the root link) \
+         floats freely; use revolute, continuous, prismatic or fixed joints"
+    )]
+    UnsupportedJointType(String),
+    #[error("duplicate name: '{0}' is declared more than once")]
+    DuplicateName(String),
+    #[error("link '{0}' is not declared")]
+    UnknownLink(String),
+    #[error("link '{link}' has two parents: joints '{first}' and '{second}'")]
+    TwoParents {
+        link: String,
+        first: String,
+        second: String,
+    },
+    #[error("the joints form a cycle through links {0:?}")]
+    Cycle(Vec<String>),
+    #[error("several root links {0:?}: a model has exactly one root, the spacecraft")]
+    SeveralRoots(Vec<String>),
+    #[error("the model has no links")]
+    Empty,
+    #[error(
+        "the model has no movable joint: there is no arm whose motion could disturb the spacecraft"
+    )]
+    NoJoints,
+    #[error("position limits are reversed (lower {lower} > upper {upper})")]
+    ReversedLimits { lower: f64, upper: f64 },
+    #[error("{what} limit {value} must be positive")]
+    NonPositiveLimit { what: &'static str, value: f64 },
+    #[error("end effector '{0}' is not a link or frame of the model")]
+    UnknownEndEffector(String),
+}
