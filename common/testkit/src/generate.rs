@@ -12,7 +12,10 @@ use crate::random::{rng, symmetric};
 pub fn spatial_chain_toml(n: usize, seed: u64) -> String {
     let mut r = rng(seed);
     let mut s = String::new();
-    let _ = writeln!(s, "[model]\nname = \"chain{n}\"\nend_effector = \"link{n}\"\n");
+    let _ = writeln!(
+        s,
+        "[model]\nname = \"chain{n}\"\nend_effector = \"link{n}\"\n"
+    );
     let _ = writeln!(
         s,
         "[[link]]\nname = \"spacecraft\"\nmass_kg = 1000.0\ncom_m = [0.03, -0.02, 0.01]\n\
@@ -21,7 +24,7 @@ pub fn spatial_chain_toml(n: usize, seed: u64) -> String {
     for i in 1..=n {
         let m = 2.0 + 3.0 * (1.0 - i as f64 / (n as f64 + 1.0));
         let (a, b, c) = (
-            0.02 + 0.01 * symmetric(&mut r, 1.0).abs(),
+            0.05 + 0.01 * symmetric(&mut r, 1.0).abs(),
             0.08 + 0.02 * symmetric(&mut r, 1.0).abs(),
             0.09 + 0.02 * symmetric(&mut r, 1.0).abs(),
         );
@@ -40,12 +43,20 @@ pub fn spatial_chain_toml(n: usize, seed: u64) -> String {
         );
     }
     for i in 1..=n {
-        let parent = if i == 1 { "spacecraft".to_string() } else { format!("link{}", i - 1) };
+        let parent = if i == 1 {
+            "spacecraft".to_string()
+        } else {
+            format!("link{}", i - 1)
+        };
         let axis = match i % 4 {
             0 => "[0.0, 0.0, 1.0]".to_string(),
             1 => "[0.0, 1.0, 0.0]".to_string(),
             2 => "[1.0, 0.0, 0.0]".to_string(),
-            _ => format!("[{:?}, {:?}, 1.0]", 0.3 * symmetric(&mut r, 1.0), 0.3 * symmetric(&mut r, 1.0)),
+            _ => format!(
+                "[{:?}, {:?}, 1.0]",
+                0.3 * symmetric(&mut r, 1.0),
+                0.3 * symmetric(&mut r, 1.0)
+            ),
         };
         let (kind, limits) = if i % 7 == 0 {
             ("prismatic", "position_min = -0.2\nposition_max = 0.2")

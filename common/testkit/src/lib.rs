@@ -26,7 +26,9 @@ pub fn workspace_root() -> PathBuf {
 
 /// `configs/models/<name>.<ext>`.
 pub fn model_path(name: &str, ext: &str) -> PathBuf {
-    workspace_root().join("configs/models").join(format!("{name}.{ext}"))
+    workspace_root()
+        .join("configs/models")
+        .join(format!("{name}.{ext}"))
 }
 
 /// Loads a shipped model from its TOML file (panics with the error: for tests).

@@ -109,3 +109,35 @@ pub fn kinetic_energy(motions: &[BodyMotion]) -> f64 {
         })
         .sum()
 }
+
+/// Linear and angular velocity (spacecraft axes) of a point fixed to `body` at `point` (body
+/// frame), for a spacecraft twist `(v, w)` at its origin and joint rates `qd`.
+pub fn point_velocity(
+    model: &Model,
+    q: &[f64],
+    v: &Vector3<f64>,
+    w: &Vector3<f64>,
+    qd: &[f64],
+    body: usize,
+    point: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let poses = body_poses(model, q);
+    let p = (poses[body] * Point3::from(*point)).coords;
+    let mut lin = v + w.cross(&p);
+    let mut ang = *w;
+    for (j, joint) in model.joints().iter().enumerate() {
+        if !model.joint_supports(j, body) {
+            continue;
+        }
+        let joint_pose = poses[j + 1];
+        let axis = joint_pose.rotation * joint.axis.into_inner();
+        match joint.kind {
+            JointKind::Prismatic => lin += axis * qd[j],
+            _ => {
+                lin += axis.cross(&(p - joint_pose.translation.vector)) * qd[j];
+                ang += axis * qd[j];
+            }
+        }
+    }
+    (lin, ang)
+}
