@@ -37,7 +37,7 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64]) -> Resul
 pub(crate) fn forward_kinematics_unchecked(ws: &mut Workspace, q: &[f64]) {
     ws.rot_b[0] = Matrix3::identity();
     ws.pos_b[0] = Vector3::zeros();
-    for j in 0..ws.n {
+    for (j, &qj) in q.iter().enumerate().take(ws.n) {
         let i = j + 1;
         let p = ws.parent[i];
         let rp = ws.rot_b[p];
@@ -46,7 +46,7 @@ pub(crate) fn forward_kinematics_unchecked(ws: &mut Workspace, q: &[f64]) {
         let frame = rp * ro; // joint frame at q = 0, spacecraft axes
         let axis_b = frame * a;
         if ws.rotational[j] {
-            let rq = axis_angle(&a, q[j]);
+            let rq = axis_angle(&a, qj);
             let local_rot = ro * rq;
             ws.joint_placement[j] = Placement {
                 rot: local_rot,
@@ -59,7 +59,7 @@ pub(crate) fn forward_kinematics_unchecked(ws: &mut Workspace, q: &[f64]) {
                 w: axis_b,
             };
         } else {
-            let local_pos = ws.origin_pos[j] + ro * a * q[j];
+            let local_pos = ws.origin_pos[j] + ro * a * qj;
             ws.joint_placement[j] = Placement {
                 rot: ro,
                 pos: local_pos,

@@ -19,9 +19,9 @@ pub(crate) fn wheel_terms_unchecked(ws: &mut Workspace, qd: &[f64], qdd: &[f64])
     let n = ws.n;
     let mut omega = Vector3::zeros();
     let mut momentum = Vector3::zeros();
-    for j in 0..n {
-        omega += ws.z.fixed_view::<3, 1>(3, j) * qd[j];
-        momentum -= ws.k.fixed_view::<3, 1>(0, j) * qd[j];
+    for (j, &rate) in qd.iter().enumerate().take(n) {
+        omega += ws.z.fixed_view::<3, 1>(3, j) * rate;
+        momentum -= ws.k.fixed_view::<3, 1>(0, j) * rate;
     }
     ws.omega_b = omega;
     ws.wheel_momentum_b = momentum;

@@ -1,5 +1,6 @@
 //! The full inertia matrix, the bias forces and the Jacobians, checked by balance laws and a
 //! second kinematics implementation.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use edm_dynamics::jacobian::{frame_jacobian_fixed_base, frame_placement_b, generalized_jacobian};
 use edm_dynamics::spatial::{Twist, Wrench};

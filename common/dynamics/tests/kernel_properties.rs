@@ -1,4 +1,5 @@
 //! Properties of the per-cycle kernel, each checked by an independent method.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use edm_dynamics::{JointState, KernelError, Workspace, evaluate};
 use edm_model::Model;

@@ -1,4 +1,5 @@
 //! The per-cycle evaluation performs no heap allocation: counted by a global allocator.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

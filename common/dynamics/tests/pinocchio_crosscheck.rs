@@ -20,6 +20,7 @@
 //! product of inertia, a sign, a joint mismatched by name, an inertia off in its 6th digit)
 //! shows up at 1e-7 or far above, so it cannot pass; the self-tests at the end show that an
 //! error of 10× the tolerance fails. The Z2 bound is the acceptance criterion.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

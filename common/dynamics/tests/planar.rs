@@ -1,5 +1,6 @@
 //! The paper's planar systems: x and y rows of Z2 vanish, rank 1, nullity n − 1, and the
 //! two-link Z2 equals a closed form derived by hand.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_testkit::random::{random_q, random_vector, rng};

@@ -1,4 +1,5 @@
 //! A TOML model and its URDF twin load to the same model and the same Z2.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;

@@ -1,5 +1,6 @@
 //! The analytic feedforward wheel torque `τ_w = d/dt h_w` against a finite difference of
 //! `h_w` along the commanded motion `q(t) = q + q̇ t + ½ q̈ t²`.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
 use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;

@@ -39,7 +39,7 @@ impl std::fmt::Display for ModelWarning {
 fn invalid(at: &Location, problem: Problem) -> ModelError {
     ModelError::Invalid {
         at: at.clone(),
-        problem,
+        problem: Box::new(problem),
     }
 }
 
@@ -385,13 +385,13 @@ fn check_joint(joint: &JointDescription) -> Result<(), ModelError> {
         ("acceleration", l.acceleration),
         ("effort", l.effort),
     ] {
-        if let Some(v) = value {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(
-                    &joint.at,
-                    Problem::NonPositiveLimit { what, value: v },
-                ));
-            }
+        if let Some(v) = value
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(invalid(
+                &joint.at,
+                Problem::NonPositiveLimit { what, value: v },
+            ));
         }
     }
     Ok(())

@@ -35,14 +35,18 @@ pub enum ModelError {
     #[error("{file}: not a valid model file: {message}")]
     Syntax { file: String, message: String },
     #[error("{at}: {problem}")]
-    Invalid { at: Location, problem: Problem },
+    Invalid {
+        at: Location,
+        /// Boxed: keeps `Result<_, ModelError>` small on the happy path.
+        problem: Box<Problem>,
+    },
 }
 
 impl ModelError {
     /// The validation problem, if this is a validation error (used by tests and tools).
     pub fn problem(&self) -> Option<&Problem> {
         match self {
-            ModelError::Invalid { problem, .. } => Some(problem),
+            ModelError::Invalid { problem, .. } => Some(problem.as_ref()),
             _ => None,
         }
     }

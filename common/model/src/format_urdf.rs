@@ -40,7 +40,7 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
         if let JointType::Unknown(t) = JointType::from_name(&facts.type_name) {
             return Err(ModelError::Invalid {
                 at: location(file, "joint", name, facts.line),
-                problem: crate::error::Problem::UnknownJointType(t),
+                problem: Box::new(crate::error::Problem::UnknownJointType(t)),
             });
         }
     }
