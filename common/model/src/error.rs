@@ -110,6 +110,8 @@ pub enum Problem {
     ReversedLimits { lower: f64, upper: f64 },
     #[error("{what} limit {value} must be positive")]
     NonPositiveLimit { what: &'static str, value: f64 },
+    #[error("the URDF path '{0}' is relative, but the model was not read from a file")]
+    RelativeMountPath(String),
     #[error("end effector '{0}' is not a link or frame of the model")]
     UnknownEndEffector(String),
 }

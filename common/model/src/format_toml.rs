@@ -11,8 +11,9 @@ use crate::description::{
     Description, FrameDescription, InertialDescription, JointDescription, JointType,
     LimitsDescription, LinkDescription,
 };
-use crate::error::{Location, ModelError};
+use crate::error::{Location, ModelError, Problem};
 use crate::geometry::isometry_from_xyz_rpy;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -24,6 +25,25 @@ struct FileToml {
     joints: Vec<JointToml>,
     #[serde(default, rename = "frame")]
     frames: Vec<FrameToml>,
+    #[serde(default, rename = "mount")]
+    mounts: Vec<MountToml>,
+}
+
+/// A URDF robot mounted on a link of this model by a fixed joint (real arms on a spacecraft).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MountToml {
+    /// Path to the URDF file, relative to this TOML file.
+    urdf: Spanned<String>,
+    /// The link the robot's root link is fixed to.
+    parent: String,
+    #[serde(default)]
+    origin_xyz_m: [f64; 3],
+    #[serde(default)]
+    origin_rpy_rad: [f64; 3],
+    /// Prepended to every link and joint name of the mounted robot (to mount two copies).
+    #[serde(default)]
+    name_prefix: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -117,8 +137,18 @@ struct FrameToml {
     rpy_rad: [f64; 3],
 }
 
-/// Parses a TOML model; `file` names it in errors.
+/// Parses a TOML model; `file` names it in errors. `[[mount]]` URDF paths must then be
+/// absolute; [`parse_file`] resolves them relative to the file.
 pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
+    parse_with_base(text, file, None)
+}
+
+/// Parses a TOML model read from `path`: relative `[[mount]]` paths are relative to it.
+pub fn parse_file(text: &str, path: &Path) -> Result<Description, ModelError> {
+    parse_with_base(text, &path.display().to_string(), path.parent())
+}
+
+fn parse_with_base(text: &str, file: &str, base: Option<&Path>) -> Result<Description, ModelError> {
     let parsed: FileToml = toml::from_str(text).map_err(|e| ModelError::Syntax {
         file: file.to_owned(),
         message: e.to_string(),
@@ -185,6 +215,15 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
         })
         .collect();
 
+    let mut links: Vec<LinkDescription> = links;
+    let mut joints: Vec<JointDescription> = joints;
+    for mount in &parsed.mounts {
+        let at = at("mount", &mount.urdf);
+        let (robot_links, robot_joints) = mounted_robot(mount, base, &at)?;
+        links.extend(robot_links);
+        joints.extend(robot_joints);
+    }
+
     Ok(Description {
         name: parsed.model.name,
         file: file.to_owned(),
@@ -198,6 +237,80 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
             .map(|e| at("end_effector", e)),
         end_effector: parsed.model.end_effector.map(|e| e.into_inner()),
     })
+}
+
+/// Reads a mounted URDF and returns its links and joints (names prefixed) plus the fixed
+/// mount joint from `parent` to its root link.
+fn mounted_robot(
+    mount: &MountToml,
+    base: Option<&Path>,
+    at: &Location,
+) -> Result<(Vec<LinkDescription>, Vec<JointDescription>), ModelError> {
+    let given = Path::new(mount.urdf.get_ref());
+    let path: PathBuf = match (given.is_absolute(), base) {
+        (true, _) => given.to_path_buf(),
+        (false, Some(base)) => base.join(given),
+        (false, None) => {
+            return Err(ModelError::Invalid {
+                at: at.clone(),
+                problem: Box::new(Problem::RelativeMountPath(mount.urdf.get_ref().clone())),
+            });
+        }
+    };
+    let text = std::fs::read_to_string(&path).map_err(|source| ModelError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let robot = crate::format_urdf::parse(&text, &path.display().to_string())?;
+    let children: std::collections::HashSet<&str> =
+        robot.joints.iter().map(|j| j.child.as_str()).collect();
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !children.contains(l))
+        .collect();
+    let [root] = roots.as_slice() else {
+        return Err(ModelError::Invalid {
+            at: at.clone(),
+            problem: Box::new(Problem::SeveralRoots(
+                roots.iter().map(|r| r.to_string()).collect(),
+            )),
+        });
+    };
+    let prefix = &mount.name_prefix;
+    let mount_joint = JointDescription {
+        name: format!("{prefix}{root}_mount"),
+        at: at.clone(),
+        joint_type: JointType::Fixed,
+        parent: mount.parent.clone(),
+        child: format!("{prefix}{root}"),
+        origin: isometry_from_xyz_rpy(mount.origin_xyz_m, mount.origin_rpy_rad),
+        axis: Vector3::x(),
+        limits: LimitsDescription::default(),
+        mimic: None,
+    };
+    let links = robot
+        .links
+        .into_iter()
+        .map(|mut l| {
+            l.name = format!("{prefix}{}", l.name);
+            l
+        })
+        .collect();
+    let mut joints: Vec<JointDescription> = robot
+        .joints
+        .into_iter()
+        .map(|mut j| {
+            j.name = format!("{prefix}{}", j.name);
+            j.parent = format!("{prefix}{}", j.parent);
+            j.child = format!("{prefix}{}", j.child);
+            j.mimic = j.mimic.map(|m| format!("{prefix}{m}"));
+            j
+        })
+        .collect();
+    joints.insert(0, mount_joint);
+    Ok((links, joints))
 }
 
 /// Byte offset → 1-based line number.

@@ -38,7 +38,7 @@ pub fn load_model(path: impl AsRef<Path>) -> Result<BuildOutput, ModelError> {
     })?;
     let file = path.display().to_string();
     match path.extension().and_then(|e| e.to_str()) {
-        Some("toml") => load_toml_str(&text, &file),
+        Some("toml") => build::build_model(&format_toml::parse_file(&text, path)?),
         Some("urdf") | Some("xml") => load_urdf_str(&text, &file),
         _ => Err(ModelError::UnknownFormat { path: file }),
     }

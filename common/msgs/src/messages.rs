@@ -1,0 +1,502 @@
+//! The payload types. Each has a `ZERO` constant (large arrays have no `Default`) and
+//! accessors that slice the fixed arrays to the live length, clamped to capacity so a
+//! corrupt count can never index out of bounds.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::codes::REJECTION_REASONS;
+use crate::{MAX_JOINTS, MAX_WHEELS};
+
+const J: usize = MAX_JOINTS;
+const W: usize = MAX_WHEELS;
+
+fn live(count: u32, capacity: usize) -> usize {
+    (count as usize).min(capacity)
+}
+
+/// A joint command: where the arm is commanded to be, how fast and how it accelerates.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::JointCommand::v1")]
+pub struct JointCommand {
+    /// Strictly increasing per commander.
+    pub sequence: u64,
+    /// When the commander produced it (ns, CLOCK_MONOTONIC).
+    pub stamp_ns: u64,
+    /// Number of joints used in the arrays.
+    pub dof: u32,
+    pub reserved: u32,
+    /// Joint positions (rad or m), model joint order.
+    pub q: [f64; J],
+    /// Joint rates (rad/s or m/s).
+    pub qd: [f64; J],
+    /// Joint accelerations (rad/s² or m/s²).
+    pub qdd: [f64; J],
+}
+
+impl JointCommand {
+    pub const ZERO: JointCommand = JointCommand {
+        sequence: 0,
+        stamp_ns: 0,
+        dof: 0,
+        reserved: 0,
+        q: [0.0; J],
+        qd: [0.0; J],
+        qdd: [0.0; J],
+    };
+    /// A command from slices; `None` if they differ in length or exceed the capacity.
+    pub fn new(
+        sequence: u64,
+        stamp_ns: u64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Option<JointCommand> {
+        let n = q.len();
+        if n > J || qd.len() != n || qdd.len() != n {
+            return None;
+        }
+        let mut c = JointCommand::ZERO;
+        c.sequence = sequence;
+        c.stamp_ns = stamp_ns;
+        c.dof = n as u32;
+        c.q[..n].copy_from_slice(q);
+        c.qd[..n].copy_from_slice(qd);
+        c.qdd[..n].copy_from_slice(qdd);
+        Some(c)
+    }
+    pub fn q(&self) -> &[f64] {
+        &self.q[..live(self.dof, J)]
+    }
+    pub fn qd(&self) -> &[f64] {
+        &self.qd[..live(self.dof, J)]
+    }
+    pub fn qdd(&self) -> &[f64] {
+        &self.qdd[..live(self.dof, J)]
+    }
+}
+
+/// What the disturbance service computed for one command.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::DisturbanceReport::v1")]
+pub struct DisturbanceReport {
+    /// The command this was computed from.
+    pub command_sequence: u64,
+    pub command_stamp_ns: u64,
+    /// When the computation finished (ns, CLOCK_MONOTONIC).
+    pub compute_stamp_ns: u64,
+    /// Kernel time for this report (ns).
+    pub compute_time_ns: u64,
+    pub dof: u32,
+    pub rank: u32,
+    pub nullity: u32,
+    /// [`crate::OutputMode`] code.
+    pub output_mode: u8,
+    pub reserved: [u8; 3],
+    /// `Z2` row-major: `z2[axis][joint]`, rad of spacecraft rotation per unit joint motion.
+    pub z2: [[f64; J]; 3],
+    /// Descending; `min(dof, 3)` valid, the rest zero.
+    pub singular_values: [f64; 3],
+    /// The largest singular value: the hot-spot index (rad/rad).
+    pub sigma_max: f64,
+    /// `null_basis[k][joint]`: the k-th orthonormal basis vector of `Ker(Z2)`, `k < nullity`.
+    pub null_basis: [[f64; J]; J],
+    /// `ω_b = Z2 q̇` (rad/s).
+    pub omega_b_rad_s: [f64; 3],
+    /// `h_w,b = S Z2 q̇` (N·m·s).
+    pub wheel_momentum_b_nms: [f64; 3],
+    /// `τ_w,b = d/dt h_w,b` (N·m), torque on the rotors.
+    pub wheel_torque_b_nm: [f64; 3],
+}
+
+impl DisturbanceReport {
+    pub const ZERO: DisturbanceReport = DisturbanceReport {
+        command_sequence: 0,
+        command_stamp_ns: 0,
+        compute_stamp_ns: 0,
+        compute_time_ns: 0,
+        dof: 0,
+        rank: 0,
+        nullity: 0,
+        output_mode: 0,
+        reserved: [0; 3],
+        z2: [[0.0; J]; 3],
+        singular_values: [0.0; 3],
+        sigma_max: 0.0,
+        null_basis: [[0.0; J]; J],
+        omega_b_rad_s: [0.0; 3],
+        wheel_momentum_b_nms: [0.0; 3],
+        wheel_torque_b_nm: [0.0; 3],
+    };
+    /// Row `axis` of `Z2` (x, y, z = 0, 1, 2).
+    pub fn z2_row(&self, axis: usize) -> &[f64] {
+        &self.z2[axis.min(2)][..live(self.dof, J)]
+    }
+    /// The k-th null-space basis vector.
+    pub fn null_vector(&self, k: usize) -> &[f64] {
+        &self.null_basis[k.min(J - 1)][..live(self.dof, J)]
+    }
+    pub fn singular_values(&self) -> &[f64] {
+        &self.singular_values[..live(self.dof, 3)]
+    }
+}
+
+/// The feedforward wheel command, before and after limits.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::WheelCommand::v1")]
+pub struct WheelCommand {
+    pub command_sequence: u64,
+    pub command_stamp_ns: u64,
+    pub compute_stamp_ns: u64,
+    pub wheel_count: u32,
+    /// [`crate::OutputMode`] code.
+    pub output_mode: u8,
+    pub reserved: [u8; 3],
+    /// Body torque the rotors should receive, `τ_w,b` (N·m); zero in safe mode.
+    pub torque_b_nm: [f64; 3],
+    /// Per wheel, `G⁺ τ_w,b` (N·m).
+    pub commanded_nm: [f64; W],
+    /// Per wheel after the limits (N·m): what to apply.
+    pub applied_nm: [f64; W],
+    /// Per wheel, which limits acted (bits: 1 torque, 2 minimum torque, 4 power, 8 speed).
+    pub limit_flags: [u8; W],
+    /// Estimated rotor momentum (N·m·s).
+    pub momentum_nms: [f64; W],
+    /// Estimated rotor speed relative to the spacecraft (rad/s).
+    pub speed_rad_s: [f64; W],
+}
+
+impl WheelCommand {
+    pub const ZERO: WheelCommand = WheelCommand {
+        command_sequence: 0,
+        command_stamp_ns: 0,
+        compute_stamp_ns: 0,
+        wheel_count: 0,
+        output_mode: 0,
+        reserved: [0; 3],
+        torque_b_nm: [0.0; 3],
+        commanded_nm: [0.0; W],
+        applied_nm: [0.0; W],
+        limit_flags: [0; W],
+        momentum_nms: [0.0; W],
+        speed_rad_s: [0.0; W],
+    };
+    pub fn applied(&self) -> &[f64] {
+        &self.applied_nm[..live(self.wheel_count, W)]
+    }
+    pub fn commanded(&self) -> &[f64] {
+        &self.commanded_nm[..live(self.wheel_count, W)]
+    }
+}
+
+/// A wheel is approaching, or at, a limit.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::SaturationWarning::v1")]
+pub struct SaturationWarning {
+    pub stamp_ns: u64,
+    /// What is left of the limit, as a fraction (negative beyond it).
+    pub margin: f64,
+    /// Predicted time until the momentum/speed limit at the present torque (s); infinite if
+    /// not approaching.
+    pub time_to_saturation_s: f64,
+    /// [`crate::Severity`] code: caution, warning or saturated (info: cleared).
+    pub severity: u8,
+    /// [`crate::LimitKind`] code.
+    pub kind: u8,
+    /// Wheel index.
+    pub wheel: u8,
+    pub reserved: [u8; 5],
+}
+
+impl SaturationWarning {
+    pub const ZERO: SaturationWarning = SaturationWarning {
+        stamp_ns: 0,
+        margin: 0.0,
+        time_to_saturation_s: 0.0,
+        severity: 0,
+        kind: 0,
+        wheel: 0,
+        reserved: [0; 5],
+    };
+}
+
+/// A severity-tagged event (rejected commands, stale commands, dead peers, slips, …).
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::Event::v1")]
+pub struct Event {
+    pub stamp_ns: u64,
+    /// The command sequence concerned, if any.
+    pub sequence: u64,
+    /// A number that goes with the code (count, seconds, …; see [`crate::EventCode`]).
+    pub value: f64,
+    /// [`crate::EventCode`] code.
+    pub code: u16,
+    /// [`crate::Severity`] code.
+    pub severity: u8,
+    /// A sub-code, e.g. the [`crate::CommandRejection`] reason.
+    pub detail: u8,
+    pub reserved: u32,
+}
+
+impl Event {
+    pub const ZERO: Event = Event {
+        stamp_ns: 0,
+        sequence: 0,
+        value: 0.0,
+        code: 0,
+        severity: 0,
+        detail: 0,
+        reserved: 0,
+    };
+}
+
+/// Health telemetry of a fixed-rate service.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::Health::v1")]
+pub struct Health {
+    pub stamp_ns: u64,
+    /// Cycles run since start.
+    pub cycles: u64,
+    /// Configured period (ns); 0 in on-command mode.
+    pub period_ns: u64,
+    /// Execution time of the last cycle (ns).
+    pub last_exec_ns: u64,
+    /// Largest execution time since start (ns).
+    pub max_exec_ns: u64,
+    /// Missed periods (timer expirations beyond one per wake-up).
+    pub cycle_slips: u64,
+    pub commands_accepted: u64,
+    /// Indexed by [`crate::CommandRejection`] code.
+    pub rejected_by_reason: [u64; 8],
+    /// Cycles that found no fresh command within the stale timeout.
+    pub stale_cycles: u64,
+    /// Times commands went stale (transitions).
+    pub stale_events: u64,
+    /// Distinct commanders (publishers) seen since start.
+    pub peers_seen: u32,
+    /// Commanders connected now.
+    pub peers_connected: u32,
+    /// Process id of the service.
+    pub pid: u32,
+    /// [`crate::OutputMode`] code of the last output.
+    pub output_mode: u8,
+    pub reserved: [u8; 3],
+}
+
+impl Health {
+    pub const ZERO: Health = Health {
+        stamp_ns: 0,
+        cycles: 0,
+        period_ns: 0,
+        last_exec_ns: 0,
+        max_exec_ns: 0,
+        cycle_slips: 0,
+        commands_accepted: 0,
+        rejected_by_reason: [0; 8],
+        stale_cycles: 0,
+        stale_events: 0,
+        peers_seen: 0,
+        peers_connected: 0,
+        pid: 0,
+        output_mode: 0,
+        reserved: [0; 3],
+    };
+    /// Total rejected commands.
+    pub fn rejected(&self) -> u64 {
+        self.rejected_by_reason.iter().sum()
+    }
+}
+
+const _: () = assert!(REJECTION_REASONS <= 8);
+
+/// The simulated system's state.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::SimState::v1")]
+pub struct SimState {
+    pub stamp_ns: u64,
+    pub step: u64,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// How far behind the wall clock the simulation runs in real-time mode (ns); 0 in lockstep.
+    pub lag_ns: i64,
+    /// Spacecraft attitude, body to inertial, unit quaternion (w, x, y, z).
+    pub attitude_wxyz: [f64; 4],
+    /// Spacecraft frame origin in inertial axes (m).
+    pub position_n_m: [f64; 3],
+    /// Spacecraft velocity, body axes (m/s).
+    pub velocity_b_m_s: [f64; 3],
+    /// Spacecraft angular velocity, body axes (rad/s).
+    pub omega_b_rad_s: [f64; 3],
+    pub dof: u32,
+    pub wheel_count: u32,
+    pub q: [f64; J],
+    pub qd: [f64; J],
+    pub wheel_speed_rad_s: [f64; W],
+    pub wheel_momentum_nms: [f64; W],
+    /// Propellant used for attitude and for position (kg).
+    pub fuel_rotational_kg: f64,
+    pub fuel_translational_kg: f64,
+    /// Total linear (kg·m/s) and angular (N·m·s, about the inertial origin) momentum, inertial axes.
+    pub linear_momentum_n: [f64; 3],
+    pub angular_momentum_n: [f64; 3],
+    /// J
+    pub kinetic_energy_j: f64,
+}
+
+impl SimState {
+    pub const ZERO: SimState = SimState {
+        stamp_ns: 0,
+        step: 0,
+        sim_time_s: 0.0,
+        lag_ns: 0,
+        attitude_wxyz: [1.0, 0.0, 0.0, 0.0],
+        position_n_m: [0.0; 3],
+        velocity_b_m_s: [0.0; 3],
+        omega_b_rad_s: [0.0; 3],
+        dof: 0,
+        wheel_count: 0,
+        q: [0.0; J],
+        qd: [0.0; J],
+        wheel_speed_rad_s: [0.0; W],
+        wheel_momentum_nms: [0.0; W],
+        fuel_rotational_kg: 0.0,
+        fuel_translational_kg: 0.0,
+        linear_momentum_n: [0.0; 3],
+        angular_momentum_n: [0.0; 3],
+        kinetic_energy_j: 0.0,
+    };
+    pub fn q(&self) -> &[f64] {
+        &self.q[..live(self.dof, J)]
+    }
+}
+
+/// Measured wheel state, published by the simulator or hardware for the service.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::WheelTelemetry::v1")]
+pub struct WheelTelemetry {
+    pub stamp_ns: u64,
+    pub wheel_count: u32,
+    pub reserved: u32,
+    /// Rotor speed relative to the spacecraft (rad/s).
+    pub speed_rad_s: [f64; W],
+    /// Rotor momentum (N·m·s).
+    pub momentum_nms: [f64; W],
+}
+
+impl WheelTelemetry {
+    pub const ZERO: WheelTelemetry = WheelTelemetry {
+        stamp_ns: 0,
+        wheel_count: 0,
+        reserved: 0,
+        speed_rad_s: [0.0; W],
+        momentum_nms: [0.0; W],
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::mem::{align_of, size_of};
+
+    /// Copies a value through raw bytes, as shared memory does.
+    fn through_bytes<T: Copy>(value: &T) -> T {
+        let mut bytes = vec![0u8; size_of::<T>()];
+        // SAFETY: T is Copy, plain old data (repr(C), numbers only); the buffer has its size
+        // and read_unaligned handles the Vec's alignment.
+        unsafe {
+            core::ptr::copy_nonoverlapping(
+                value as *const T as *const u8,
+                bytes.as_mut_ptr(),
+                bytes.len(),
+            );
+            core::ptr::read_unaligned(bytes.as_ptr() as *const T)
+        }
+    }
+
+    #[test]
+    fn layouts_are_what_peers_expect() {
+        // A change here is a wire-format change: bump the type name's version.
+        assert_eq!(size_of::<JointCommand>(), 24 + 3 * 8 * J);
+        assert_eq!(
+            size_of::<DisturbanceReport>(),
+            48 + 8 * (3 * J + 4 + J * J + 9)
+        );
+        assert_eq!(size_of::<WheelCommand>(), 32 + 24 + 8 * W * 4 + W);
+        assert_eq!(size_of::<SaturationWarning>(), 32);
+        assert_eq!(size_of::<Event>(), 32);
+        assert_eq!(size_of::<Health>(), 8 * 17 + 16);
+        assert_eq!(
+            size_of::<SimState>(),
+            32 + 8 * (4 + 9) + 8 + 8 * (2 * J + 2 * W + 9)
+        );
+        assert_eq!(size_of::<WheelTelemetry>(), 16 + 16 * W);
+        for align in [
+            align_of::<JointCommand>(),
+            align_of::<DisturbanceReport>(),
+            align_of::<WheelCommand>(),
+            align_of::<SaturationWarning>(),
+            align_of::<Event>(),
+            align_of::<Health>(),
+            align_of::<SimState>(),
+            align_of::<WheelTelemetry>(),
+        ] {
+            assert_eq!(align, 8);
+        }
+    }
+
+    #[test]
+    fn type_names_are_versioned() {
+        // SAFETY: type_name only returns the literal from the derive.
+        let names = unsafe {
+            [
+                JointCommand::type_name(),
+                DisturbanceReport::type_name(),
+                WheelCommand::type_name(),
+                SaturationWarning::type_name(),
+                Event::type_name(),
+                Health::type_name(),
+                SimState::type_name(),
+                WheelTelemetry::type_name(),
+            ]
+        };
+        for n in names {
+            assert!(n.starts_with("edm::") && n.ends_with("::v1"), "{n}");
+        }
+    }
+
+    #[test]
+    fn messages_survive_a_trip_through_bytes() {
+        let q: Vec<f64> = (0..7).map(|i| i as f64 * 0.1 - 0.3).collect();
+        let c = JointCommand::new(42, 7, &q, &q, &q).unwrap();
+        let back = through_bytes(&c);
+        assert_eq!(back, c);
+        assert_eq!(back.q(), q.as_slice());
+        let mut r = DisturbanceReport::ZERO;
+        r.dof = 7;
+        r.z2[2][6] = -0.25;
+        r.null_basis[3][1] = 0.5;
+        let back = through_bytes(&r);
+        assert_eq!(back.z2_row(2)[6], -0.25);
+        assert_eq!(back.null_vector(3)[1], 0.5);
+        let mut h = Health::ZERO;
+        h.rejected_by_reason[2] = 5;
+        h.rejected_by_reason[6] = 1;
+        assert_eq!(through_bytes(&h).rejected(), 6);
+    }
+
+    #[test]
+    fn corrupt_counts_are_clamped_not_trusted() {
+        let mut c = JointCommand::ZERO;
+        c.dof = 1_000_000;
+        assert_eq!(c.q().len(), J);
+        assert!(JointCommand::new(0, 0, &[0.0; J + 1], &[0.0; J + 1], &[0.0; J + 1]).is_none());
+        assert!(JointCommand::new(0, 0, &[0.0; 3], &[0.0; 2], &[0.0; 3]).is_none());
+    }
+}
