@@ -1,0 +1,92 @@
+//! The project-wide time base: `CLOCK_MONOTONIC` in nanoseconds.
+
+/// Nanoseconds per second.
+pub const NANOS_PER_SEC: u64 = 1_000_000_000;
+
+/// Why an absolute sleep ended early or failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum SleepError {
+    /// A signal handler ran (check [`crate::shutdown::shutdown_requested`]).
+    #[error("sleep interrupted by a signal")]
+    Interrupted,
+    /// `clock_nanosleep` failed with this errno.
+    #[error("clock_nanosleep failed with errno {0}")]
+    Os(i32),
+}
+
+/// The current `CLOCK_MONOTONIC` time in nanoseconds (the time stamp convention of every
+/// message). Never allocates, never blocks.
+pub fn now_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux,
+    // so the call cannot fail and only writes `ts`.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    timespec_to_ns(&ts)
+}
+
+/// Sleeps until the absolute `CLOCK_MONOTONIC` time `deadline_ns` (nanoseconds), without
+/// drift from the time it takes to compute the deadline. Returns at once if it has passed.
+pub fn sleep_until_ns(deadline_ns: u64) -> Result<(), SleepError> {
+    let ts = ns_to_timespec(deadline_ns);
+    // SAFETY: `ts` is a valid timespec; the remainder pointer may be null with TIMER_ABSTIME.
+    let rc = unsafe {
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            core::ptr::null_mut(),
+        )
+    };
+    match rc {
+        0 => Ok(()),
+        libc::EINTR => Err(SleepError::Interrupted),
+        errno => Err(SleepError::Os(errno)),
+    }
+}
+
+pub(crate) fn timespec_to_ns(ts: &libc::timespec) -> u64 {
+    // CLOCK_MONOTONIC is never negative; saturate instead of wrapping if it ever were.
+    let secs = u64::try_from(ts.tv_sec).unwrap_or(0);
+    let nanos = u64::try_from(ts.tv_nsec).unwrap_or(0);
+    secs.saturating_mul(NANOS_PER_SEC).saturating_add(nanos)
+}
+
+pub(crate) fn ns_to_timespec(ns: u64) -> libc::timespec {
+    libc::timespec {
+        tv_sec: libc::time_t::try_from(ns / NANOS_PER_SEC).unwrap_or(libc::time_t::MAX),
+        // < 1e9 always fits in c_long.
+        tv_nsec: (ns % NANOS_PER_SEC) as libc::c_long,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn now_is_monotonic() {
+        let a = now_ns();
+        let b = now_ns();
+        assert!(b >= a);
+        assert!(a > 0);
+    }
+
+    #[test]
+    fn sleep_until_reaches_the_deadline() {
+        let deadline = now_ns() + 2_000_000;
+        sleep_until_ns(deadline).unwrap();
+        assert!(now_ns() >= deadline);
+        // A deadline in the past returns at once.
+        sleep_until_ns(1).unwrap();
+    }
+
+    #[test]
+    fn timespec_round_trip() {
+        for ns in [0, 1, 999_999_999, 1_000_000_000, 123_456_789_012_345] {
+            assert_eq!(timespec_to_ns(&ns_to_timespec(ns)), ns);
+        }
+    }
+}

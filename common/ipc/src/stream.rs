@@ -1,0 +1,597 @@
+//! Typed streams: publish-subscribe plus an event service beside it that wakes consumers.
+//!
+//! # Naming
+//! The wake-up event of stream `S` is the event service with the **same name** `S`.
+//! iceoryx2 0.10 keys a service by (name, messaging pattern) — `ServiceHash` hashes both —
+//! so a publish-subscribe service and an event service may share a name without clashing,
+//! and no derived name can collide with another entry of the topic table.
+//!
+//! # Event ids on the stream's event service
+//! See [`event_ids`]: 0 = new sample, 1/2/3 = a publisher appeared / left / was found dead.
+//!
+//! # Start order
+//! Both ends `open_or_create` both services with the same [`StreamSettings`], so publishers
+//! and subscribers may start in any order. A service created with larger limits is accepted
+//! by an opener asking for smaller ones; smaller limits than requested are an error.
+//!
+//! # Real-time use
+//! `publish`, `publish_with`, `take_latest`, `take_all` and `drain_wakeups` do not allocate,
+//! lock or print in steady state (measured in `benches/ipc_calls.rs`; see the notes).
+//! A new or vanished peer makes the next call update its connections once.
+
+use core::cell::Cell;
+use core::fmt::Debug;
+use core::time::Duration;
+
+use iceoryx2::port::listener::{Listener, ListenerCreateError, ListenerWaitError};
+use iceoryx2::port::notifier::{Notifier, NotifierCreateError, NotifierNotifyError};
+use iceoryx2::port::publisher::{Publisher, PublisherCreateError};
+use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::port::{LoanError, ReceiveError, SendError};
+use iceoryx2::prelude::{
+    EventId, FileDescriptor, FileDescriptorBased, PlacementDefault, PortFactory, ServiceName,
+    SynchronousMultiplexing, WaitSet, WaitSetGuard, ZeroCopySend,
+};
+use iceoryx2::service::builder::event::EventOpenOrCreateError;
+use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateError;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
+use iceoryx2::waitset::WaitSetAttachmentError;
+
+use crate::Ipc;
+use crate::node::IpcNode;
+
+/// Event ids used on a stream's event service.
+pub mod event_ids {
+    use iceoryx2::prelude::EventId;
+
+    /// A publisher sent a new sample.
+    pub const SAMPLE: EventId = EventId::new(0);
+    /// A publisher was created (iceoryx2 `notifier_created_event`).
+    pub const PUBLISHER_CREATED: EventId = EventId::new(1);
+    /// A publisher was dropped (iceoryx2 `notifier_dropped_event`).
+    pub const PUBLISHER_DROPPED: EventId = EventId::new(2);
+    /// A publisher's process was found dead and cleaned up (iceoryx2 `notifier_dead_event`).
+    pub const PUBLISHER_DEAD: EventId = EventId::new(3);
+}
+
+/// Quality-of-service of one stream; both ends must use the same values (they come from
+/// the topic table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StreamSettings {
+    /// Samples a subscriber queues; when full the oldest is overwritten (latest value wins).
+    pub buffer: usize,
+    /// Samples a subscriber that connects late receives from each publisher (0 or 1 for
+    /// latest-value streams; ≤ `buffer`).
+    pub history: usize,
+    /// Publishers the stream supports at the same time.
+    pub max_publishers: usize,
+    /// Subscribers the stream supports at the same time.
+    pub max_subscribers: usize,
+    /// Nodes (≈ processes) that may have the stream open at the same time.
+    pub max_nodes: usize,
+    /// Optional deadline of the event service: the longest allowed time between two
+    /// publishes. `None` leaves it to whoever creates the service (no deadline in our
+    /// config) and accepts an existing service with any deadline.
+    pub deadline: Option<Duration>,
+}
+
+impl StreamSettings {
+    /// A "latest value wins" stream: buffer 2, history 1, 4 publishers, 16 subscribers.
+    pub const fn latest_value() -> Self {
+        Self {
+            buffer: 2,
+            history: 1,
+            max_publishers: 4,
+            max_subscribers: 16,
+            max_nodes: 32,
+            deadline: None,
+        }
+    }
+
+    /// The same settings with another subscriber queue length.
+    pub const fn with_buffer(mut self, buffer: usize) -> Self {
+        self.buffer = buffer;
+        self
+    }
+
+    /// The same settings with an event deadline (the commander must publish at least
+    /// every `deadline`).
+    pub const fn with_deadline(mut self, deadline: Duration) -> Self {
+        self.deadline = Some(deadline);
+        self
+    }
+}
+
+impl Default for StreamSettings {
+    fn default() -> Self {
+        Self::latest_value()
+    }
+}
+
+/// Why a stream end could not be created.
+#[derive(Debug, thiserror::Error)]
+pub enum StreamCreateError {
+    /// Not a valid iceoryx2 service name (empty, longer than 255 bytes, or `iox2://…`).
+    #[error("invalid stream name {name:?}")]
+    InvalidName {
+        /// The rejected name.
+        name: String,
+    },
+    /// The publish-subscribe service could not be opened or created (often: another
+    /// payload type, or settings that differ from the existing service).
+    #[error("stream {name:?}: publish-subscribe service: {source}")]
+    PubSub {
+        /// The stream.
+        name: String,
+        /// iceoryx2's reason.
+        source: PublishSubscribeOpenOrCreateError,
+    },
+    /// The wake-up event service could not be opened or created.
+    #[error("stream {name:?}: event service: {source}")]
+    Event {
+        /// The stream.
+        name: String,
+        /// iceoryx2's reason.
+        source: EventOpenOrCreateError,
+    },
+    /// The publisher port could not be created (e.g. too many publishers).
+    #[error("stream {name:?}: publisher: {source}")]
+    Publisher {
+        /// The stream.
+        name: String,
+        /// iceoryx2's reason.
+        source: PublisherCreateError,
+    },
+    /// The subscriber port could not be created (e.g. too many subscribers).
+    #[error("stream {name:?}: subscriber: {source}")]
+    Subscriber {
+        /// The stream.
+        name: String,
+        /// iceoryx2's reason.
+        source: SubscriberCreateError,
+    },
+    /// The notifier port could not be created.
+    #[error("stream {name:?}: notifier: {source}")]
+    Notifier {
+        /// The stream.
+        name: String,
+        /// iceoryx2's reason.
+        source: NotifierCreateError,
+    },
+    /// The listener port could not be created.
+    #[error("stream {name:?}: listener: {source}")]
+    Listener {
+        /// The stream.
+        name: String,
+        /// iceoryx2's reason.
+        source: ListenerCreateError,
+    },
+}
+
+/// Why a publish failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum PublishError {
+    /// No shared-memory sample could be loaned.
+    #[error("loan failed: {0}")]
+    Loan(#[source] LoanError),
+    /// The sample could not be delivered.
+    #[error("send failed: {0}")]
+    Send(#[source] SendError),
+    /// The sample was delivered but the wake-up notification failed.
+    #[error("sample sent, wake-up failed: {0}")]
+    Notify(#[source] NotifierNotifyError),
+}
+
+/// Why receiving from a stream failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum StreamReceiveError {
+    /// Taking a sample failed.
+    #[error("receive failed: {0}")]
+    Receive(#[source] ReceiveError),
+    /// Draining the wake-up notifications failed.
+    #[error("draining wake-ups failed: {0}")]
+    Wake(#[source] ListenerWaitError),
+}
+
+/// The outcome of a successful publish.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Published {
+    /// Subscribers the sample was delivered to.
+    pub subscribers: usize,
+    /// The stream has an event deadline and more time than that passed since the previous
+    /// publish (the sample was still delivered and consumers woken).
+    pub deadline_missed: bool,
+}
+
+/// Wake-up notifications a subscriber drained, by kind.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Wakeups {
+    /// "New sample" notifications (coalesced: not a sample count).
+    pub samples: u64,
+    /// Publishers that appeared.
+    pub publishers_created: u64,
+    /// Publishers that left cleanly.
+    pub publishers_dropped: u64,
+    /// Publishers found dead.
+    pub publishers_dead: u64,
+    /// Notifications with other event ids.
+    pub other: u64,
+}
+
+impl Wakeups {
+    fn add(&mut self, id: EventId, count: u64) {
+        let slot = match id {
+            event_ids::SAMPLE => &mut self.samples,
+            event_ids::PUBLISHER_CREATED => &mut self.publishers_created,
+            event_ids::PUBLISHER_DROPPED => &mut self.publishers_dropped,
+            event_ids::PUBLISHER_DEAD => &mut self.publishers_dead,
+            _ => &mut self.other,
+        };
+        *slot = slot.saturating_add(count);
+    }
+
+    fn merged(self, other: Self) -> Self {
+        Self {
+            samples: self.samples.saturating_add(other.samples),
+            publishers_created: self
+                .publishers_created
+                .saturating_add(other.publishers_created),
+            publishers_dropped: self
+                .publishers_dropped
+                .saturating_add(other.publishers_dropped),
+            publishers_dead: self.publishers_dead.saturating_add(other.publishers_dead),
+            other: self.other.saturating_add(other.other),
+        }
+    }
+}
+
+struct Services<T: Debug + ZeroCopySend + 'static> {
+    name: ServiceName,
+    pubsub: publish_subscribe::PortFactory<Ipc, T, ()>,
+    event: event::PortFactory<Ipc>,
+}
+
+impl<T: Debug + ZeroCopySend + 'static> Debug for Services<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Services")
+            .field("name", &self.name.as_str())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<T: Debug + ZeroCopySend + 'static> Services<T> {
+    fn open_or_create(
+        node: &IpcNode,
+        name: &str,
+        settings: &StreamSettings,
+    ) -> Result<Self, StreamCreateError> {
+        let service_name = ServiceName::new(name).map_err(|_| StreamCreateError::InvalidName {
+            name: name.to_owned(),
+        })?;
+        let pubsub = node
+            .node()
+            .service_builder(&service_name)
+            .publish_subscribe::<T>()
+            .enable_safe_overflow(true)
+            .subscriber_max_buffer_size(settings.buffer)
+            .history_size(settings.history)
+            .subscriber_max_borrowed_samples(2)
+            .max_publishers(settings.max_publishers)
+            .max_subscribers(settings.max_subscribers)
+            .max_nodes(settings.max_nodes)
+            .open_or_create()
+            .map_err(|source| StreamCreateError::PubSub {
+                name: name.to_owned(),
+                source,
+            })?;
+        let mut event = node
+            .node()
+            .service_builder(&service_name)
+            .event()
+            .max_notifiers(settings.max_publishers)
+            .max_listeners(settings.max_subscribers)
+            .max_nodes(settings.max_nodes)
+            .notifier_created_event(event_ids::PUBLISHER_CREATED)
+            .notifier_dropped_event(event_ids::PUBLISHER_DROPPED)
+            .notifier_dead_event(event_ids::PUBLISHER_DEAD);
+        if let Some(deadline) = settings.deadline {
+            event = event.deadline(deadline);
+        }
+        let event = event
+            .open_or_create()
+            .map_err(|source| StreamCreateError::Event {
+                name: name.to_owned(),
+                source,
+            })?;
+        Ok(Self {
+            name: service_name,
+            pubsub,
+            event,
+        })
+    }
+}
+
+/// The producing end of a stream of `T` (`#[repr(C)]`, `ZeroCopySend`, explicit
+/// `#[type_name("…")]`).
+#[derive(Debug)]
+pub struct StreamPublisher<T: Debug + ZeroCopySend + 'static> {
+    // Field order = drop order: ports before their services.
+    publisher: Publisher<Ipc, T, ()>,
+    notifier: Notifier<Ipc>,
+    services: Services<T>,
+    known_subscribers: Cell<usize>,
+}
+
+impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
+    /// Opens or creates stream `name` and a publisher on it.
+    pub fn create(
+        node: &IpcNode,
+        name: &str,
+        settings: &StreamSettings,
+    ) -> Result<Self, StreamCreateError> {
+        let services = Services::<T>::open_or_create(node, name, settings)?;
+        let publisher = services
+            .pubsub
+            .publisher_builder()
+            .create()
+            .map_err(|source| StreamCreateError::Publisher {
+                name: name.to_owned(),
+                source,
+            })?;
+        let notifier = services
+            .event
+            .notifier_builder()
+            .default_event_id(event_ids::SAMPLE)
+            .create()
+            .map_err(|source| StreamCreateError::Notifier {
+                name: name.to_owned(),
+                source,
+            })?;
+        Ok(Self {
+            publisher,
+            notifier,
+            services,
+            known_subscribers: Cell::new(0),
+        })
+    }
+
+    /// The stream name.
+    pub fn name(&self) -> &str {
+        self.services.name.as_str()
+    }
+
+    /// Moves `value` into a loaned shared-memory sample, sends it and wakes the consumers.
+    /// `value` is copied once (stack → shared memory); see [`StreamPublisher::publish_with`]
+    /// for large payloads.
+    pub fn publish(&self, value: T) -> Result<Published, PublishError> {
+        let sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+        let subscribers = sample
+            .write_payload(value)
+            .send()
+            .map_err(PublishError::Send)?;
+        self.wake(subscribers)
+    }
+
+    /// Loans a sample, default-initialises it in place (`PlacementDefault`, no stack
+    /// temporary), lets `write` fill it, sends it and wakes the consumers: zero copies.
+    pub fn publish_with<F: FnOnce(&mut T)>(&self, write: F) -> Result<Published, PublishError>
+    where
+        T: PlacementDefault,
+    {
+        let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+        // SAFETY: the pointer is the loaned, properly aligned, exclusively owned payload
+        // slot of type T; placement_default initialises every field of it.
+        unsafe { T::placement_default(sample.payload_mut().as_mut_ptr()) };
+        // SAFETY: initialised just above.
+        let mut sample = unsafe { sample.assume_init() };
+        write(sample.payload_mut());
+        let subscribers = sample.send().map_err(PublishError::Send)?;
+        self.wake(subscribers)
+    }
+
+    fn wake(&self, subscribers: usize) -> Result<Published, PublishError> {
+        match self.notifier.notify() {
+            Ok(_) => Ok(Published {
+                subscribers,
+                deadline_missed: false,
+            }),
+            // iceoryx2 reports a missed deadline as an error although it delivered the
+            // notification.
+            Err(NotifierNotifyError::MissedDeadline) => Ok(Published {
+                subscribers,
+                deadline_missed: true,
+            }),
+            Err(e) => Err(PublishError::Notify(e)),
+        }
+    }
+
+    /// Connects subscribers that appeared since the last publish and hands them the
+    /// history (the last `history` samples), then wakes them. iceoryx2 does this on every
+    /// publish anyway; call it periodically on a slow stream so that a late subscriber does
+    /// not wait for the next publish. Cheap when nothing changed.
+    pub fn deliver_history(&self) -> Result<(), PublishError> {
+        self.publisher
+            .update_connections()
+            .map_err(|e| PublishError::Send(SendError::ConnectionError(e)))?;
+        let subscribers = self.subscriber_count();
+        if subscribers > self.known_subscribers.replace(subscribers) {
+            self.wake(subscribers)?;
+        }
+        Ok(())
+    }
+
+    /// Subscribers currently connected to the stream.
+    pub fn subscriber_count(&self) -> usize {
+        self.services
+            .pubsub
+            .dynamic_config()
+            .number_of_subscribers()
+    }
+}
+
+/// The consuming end of a stream of `T`, with the listener that wakes it.
+///
+/// Attach it to a `WaitSet` ([`StreamSubscriber::attach`] or
+/// `waitset.attach_notification(&subscriber)`); every `take_*` first drains the pending
+/// wake-ups (so the WaitSet does not wake again for them) and tallies them in
+/// [`StreamSubscriber::take_wakeups`].
+#[derive(Debug)]
+pub struct StreamSubscriber<T: Debug + ZeroCopySend + 'static> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    listener: Listener<Ipc>,
+    services: Services<T>,
+    wakeups: Cell<Wakeups>,
+}
+
+impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
+    /// Opens or creates stream `name` and a subscriber with a listener on it.
+    pub fn create(
+        node: &IpcNode,
+        name: &str,
+        settings: &StreamSettings,
+    ) -> Result<Self, StreamCreateError> {
+        let services = Services::<T>::open_or_create(node, name, settings)?;
+        // Listener first: a publisher that appears in between wakes it.
+        let listener = services
+            .event
+            .listener_builder()
+            .create()
+            .map_err(|source| StreamCreateError::Listener {
+                name: name.to_owned(),
+                source,
+            })?;
+        let subscriber = services
+            .pubsub
+            .subscriber_builder()
+            .buffer_size(settings.buffer)
+            .create()
+            .map_err(|source| StreamCreateError::Subscriber {
+                name: name.to_owned(),
+                source,
+            })?;
+        Ok(Self {
+            subscriber,
+            listener,
+            services,
+            wakeups: Cell::new(Wakeups::default()),
+        })
+    }
+
+    /// The stream name.
+    pub fn name(&self) -> &str {
+        self.services.name.as_str()
+    }
+
+    /// The listener that wakes this subscriber.
+    pub fn listener(&self) -> &Listener<Ipc> {
+        &self.listener
+    }
+
+    /// The stream's event deadline, if the service has one.
+    pub fn deadline(&self) -> Option<Duration> {
+        self.listener.deadline()
+    }
+
+    /// Attaches the subscriber to `waitset`: as a deadline attachment when the stream has
+    /// an event deadline (the WaitSet reports `has_missed_deadline` when no publish came in
+    /// time), otherwise as a plain notification.
+    pub fn attach<'ws, 'me>(
+        &'me self,
+        waitset: &'ws WaitSet<Ipc>,
+    ) -> Result<WaitSetGuard<'ws, 'me, Ipc>, WaitSetAttachmentError> {
+        match self.deadline() {
+            Some(deadline) => waitset.attach_deadline(self, deadline),
+            None => waitset.attach_notification(self),
+        }
+    }
+
+    /// Attaches the subscriber with a deadline of the consumer's choosing (e.g. to detect
+    /// a dead commander): the WaitSet reports `has_missed_deadline` when no wake-up came
+    /// within `deadline`.
+    pub fn attach_with_deadline<'ws, 'me>(
+        &'me self,
+        waitset: &'ws WaitSet<Ipc>,
+        deadline: Duration,
+    ) -> Result<WaitSetGuard<'ws, 'me, Ipc>, WaitSetAttachmentError> {
+        waitset.attach_deadline(self, deadline)
+    }
+
+    /// Drains the pending wake-up notifications without blocking and returns them (also
+    /// added to the tally of [`StreamSubscriber::take_wakeups`]).
+    pub fn drain_wakeups(&self) -> Result<Wakeups, StreamReceiveError> {
+        let mut drained = Wakeups::default();
+        self.listener
+            .try_wait(|activation| drained.add(activation.id, activation.count))
+            .map_err(StreamReceiveError::Wake)?;
+        self.wakeups.set(self.wakeups.get().merged(drained));
+        Ok(drained)
+    }
+
+    /// Returns and resets the tally of drained wake-ups (e.g. to see `publishers_dead`).
+    pub fn take_wakeups(&self) -> Wakeups {
+        self.wakeups.take()
+    }
+
+    /// Drains the queue and returns a copy of the newest sample only (`None`: nothing new).
+    pub fn take_latest(&self) -> Result<Option<T>, StreamReceiveError>
+    where
+        T: Copy,
+    {
+        self.take_latest_with(|value| *value)
+    }
+
+    /// Drains the queue and calls `read` on the newest sample only, in shared memory (no
+    /// copy of `T`); returns what `read` returned.
+    pub fn take_latest_with<R, F: FnOnce(&T) -> R>(
+        &self,
+        read: F,
+    ) -> Result<Option<R>, StreamReceiveError> {
+        self.drain_wakeups()?;
+        let mut latest = None;
+        while let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(StreamReceiveError::Receive)?
+        {
+            // The previous sample goes back to its publisher here.
+            latest = Some(sample);
+        }
+        Ok(latest.map(|sample| read(sample.payload())))
+    }
+
+    /// Calls `read` on every queued sample, oldest first; returns how many there were.
+    pub fn take_all<F: FnMut(&T)>(&self, mut read: F) -> Result<usize, StreamReceiveError> {
+        self.drain_wakeups()?;
+        let mut count = 0;
+        while let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(StreamReceiveError::Receive)?
+        {
+            read(sample.payload());
+            count += 1;
+        }
+        Ok(count)
+    }
+
+    /// True when samples are queued (does not drain anything).
+    pub fn has_samples(&self) -> Result<bool, StreamReceiveError> {
+        self.subscriber
+            .has_samples()
+            .map_err(|e| StreamReceiveError::Receive(ReceiveError::ConnectionFailure(e)))
+    }
+
+    /// Publishers currently connected to the stream (0: the producer is gone).
+    pub fn publisher_count(&self) -> usize {
+        self.services.pubsub.dynamic_config().number_of_publishers()
+    }
+}
+
+impl<T: Debug + ZeroCopySend + 'static> FileDescriptorBased for StreamSubscriber<T> {
+    fn file_descriptor(&self) -> &FileDescriptor {
+        self.listener.file_descriptor()
+    }
+}
+
+impl<T: Debug + ZeroCopySend + 'static> SynchronousMultiplexing for StreamSubscriber<T> {}
