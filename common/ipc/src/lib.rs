@@ -26,34 +26,40 @@
 //! }
 //! ```
 //!
-//! A service loop:
+//! A 10 kHz real-time loop paced by the timerfd (no WaitSet: iceoryx2 0.10's
+//! `WaitSet::wait_and_process_once` allocates twice per wake-up):
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use edm_ipc::{CallbackProgression, IpcNode, IpcSettings, PeriodicTimer, StreamSettings,
-//!               StreamSubscriber, new_waitset, shutdown_requested};
+//! use edm_ipc::{IpcNode, IpcSettings, PeriodicTimer, StreamPublisher, StreamSettings,
+//!               StreamSubscriber, TimerError, shutdown_requested};
 //! let settings = IpcSettings::builder().env_overrides()?.build()?;
 //! let node = IpcNode::create("disturbance", &settings)?;
-//! let commands = StreamSubscriber::<u64>::create(&node, "edm/cmd", &StreamSettings::default())?;
-//! let timer = PeriodicTimer::new(100_000)?; // 10 kHz
-//! let waitset = new_waitset()?;
-//! let tick = waitset.attach_notification(&timer)?;
-//! let _cmd = commands.attach(&waitset)?;
+//! let stream = StreamSettings::default();
+//! let commands = StreamSubscriber::<[f64; 7]>::create(&node, "edm/cmd", &stream)?;
+//! let torque = StreamPublisher::<[f64; 3]>::create(&node, "edm/torque", &stream)?;
+//! let timer = PeriodicTimer::new(100_000)?; // 100 µs
+//! let mut slips = 0;
 //! while !shutdown_requested() {
-//!     waitset.wait_and_process_once(|id| {
-//!         if id.has_event_from(&tick) {
-//!             if let Ok(Some(expired)) = timer.read() {
-//!                 let _slips = expired.slips();
-//!                 let _latest = commands.take_latest();
-//!             }
-//!         }
-//!         CallbackProgression::Continue
-//!     })?;
+//!     match timer.wait() {
+//!         Ok(expired) => slips += expired.slips(),
+//!         Err(TimerError::Interrupted) => continue, // a signal: re-check shutdown
+//!         Err(e) => return Err(e.into()),
+//!     }
+//!     if let Some(_q) = commands.poll_latest()? {
+//!         torque.publish([0.0; 3])?;
+//!     }
 //! }
-//! // dropping ports and node removes their shared memory
+//! // Returning drops the ports and the node, which removes their shared memory.
+//! # let _ = slips;
 //! # Ok(())
 //! # }
 //! ```
+//!
+//! Event-driven services (planner, RPC servers) sleep in a WaitSet instead: attach the
+//! subscribers ([`StreamSubscriber::attach`]), servers and [`shutdown_waker`] to
+//! [`new_waitset`], call `take_latest`/`serve` on wake, and leave the loop once
+//! [`shutdown_requested`].
 
 pub mod cleanup;
 pub mod clock;

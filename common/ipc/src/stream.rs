@@ -14,10 +14,16 @@
 //! and subscribers may start in any order. A service created with larger limits is accepted
 //! by an opener asking for smaller ones; smaller limits than requested are an error.
 //!
-//! # Real-time use
-//! `publish`, `publish_with`, `take_latest`, `take_all` and `drain_wakeups` do not allocate,
-//! lock or print in steady state (measured in `benches/ipc_calls.rs`; see the notes).
-//! A new or vanished peer makes the next call update its connections once.
+//! # Real-time use (measured in `benches/ipc_calls.rs`, numbers in the notes)
+//! - The receive side (`take_*`, `poll_*`, `drain_wakeups`) does not allocate, lock or
+//!   print in steady state. `take_*` and `drain_wakeups` cost one syscall on the listener's
+//!   socket (≈1 µs); `poll_*` only touch shared memory (≈0.1 µs).
+//! - `publish` / `publish_with` do **one heap allocation of 48 bytes per call**, inside
+//!   iceoryx2 0.10's `Publisher::loan_uninit` (an `Arc` for the loaned sample's shared
+//!   state, `ChunkMutSharedState::new`); nothing in the public API avoids it. Its notify
+//!   costs a syscall (≈1 µs) only when the consumer drained the previous wake-up.
+//! - A new or vanished peer makes the next call update its connections once (that may
+//!   allocate).
 
 use core::cell::Cell;
 use core::fmt::Debug;
@@ -432,10 +438,10 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
 
 /// The consuming end of a stream of `T`, with the listener that wakes it.
 ///
-/// Attach it to a `WaitSet` ([`StreamSubscriber::attach`] or
+/// Event-driven use: attach it to a `WaitSet` ([`StreamSubscriber::attach`] or
 /// `waitset.attach_notification(&subscriber)`); every `take_*` first drains the pending
 /// wake-ups (so the WaitSet does not wake again for them) and tallies them in
-/// [`StreamSubscriber::take_wakeups`].
+/// [`StreamSubscriber::take_wakeups`]. Timer-paced use: `poll_*` read the queue only.
 #[derive(Debug)]
 pub struct StreamSubscriber<T: Debug + ZeroCopySend + 'static> {
     subscriber: Subscriber<Ipc, T, ()>,
@@ -533,7 +539,8 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
         self.wakeups.take()
     }
 
-    /// Drains the queue and returns a copy of the newest sample only (`None`: nothing new).
+    /// Drains the pending wake-ups and the queue and returns a copy of the newest sample
+    /// only (`None`: nothing new). For consumers woken by the WaitSet.
     pub fn take_latest(&self) -> Result<Option<T>, StreamReceiveError>
     where
         T: Copy,
@@ -541,13 +548,39 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
         self.take_latest_with(|value| *value)
     }
 
-    /// Drains the queue and calls `read` on the newest sample only, in shared memory (no
-    /// copy of `T`); returns what `read` returned.
+    /// Like [`StreamSubscriber::take_latest`], but calls `read` on the newest sample in
+    /// shared memory (no copy of `T`) and returns what `read` returned.
     pub fn take_latest_with<R, F: FnOnce(&T) -> R>(
         &self,
         read: F,
     ) -> Result<Option<R>, StreamReceiveError> {
         self.drain_wakeups()?;
+        self.poll_latest_with(read)
+    }
+
+    /// Drains the pending wake-ups, then calls `read` on every queued sample, oldest first;
+    /// returns how many there were.
+    pub fn take_all<F: FnMut(&T)>(&self, read: F) -> Result<usize, StreamReceiveError> {
+        self.drain_wakeups()?;
+        self.poll_all(read)
+    }
+
+    /// The newest sample (copied), draining the queue but **not** the wake-ups: for loops
+    /// paced by a timer that never wait on this subscriber. Saves the listener's syscall
+    /// (≈1 µs); the undrained notifications coalesce, which also makes the publisher's
+    /// notify cheaper.
+    pub fn poll_latest(&self) -> Result<Option<T>, StreamReceiveError>
+    where
+        T: Copy,
+    {
+        self.poll_latest_with(|value| *value)
+    }
+
+    /// Like [`StreamSubscriber::poll_latest`], reading the sample in shared memory.
+    pub fn poll_latest_with<R, F: FnOnce(&T) -> R>(
+        &self,
+        read: F,
+    ) -> Result<Option<R>, StreamReceiveError> {
         let mut latest = None;
         while let Some(sample) = self
             .subscriber
@@ -560,9 +593,9 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
         Ok(latest.map(|sample| read(sample.payload())))
     }
 
-    /// Calls `read` on every queued sample, oldest first; returns how many there were.
-    pub fn take_all<F: FnMut(&T)>(&self, mut read: F) -> Result<usize, StreamReceiveError> {
-        self.drain_wakeups()?;
+    /// Calls `read` on every queued sample, oldest first, without draining the wake-ups;
+    /// returns how many there were.
+    pub fn poll_all<F: FnMut(&T)>(&self, mut read: F) -> Result<usize, StreamReceiveError> {
         let mut count = 0;
         while let Some(sample) = self
             .subscriber

@@ -264,3 +264,26 @@ fn event_ids_are_distinct() {
         Some(event_ids::PUBLISHER_DEAD.as_value())
     );
 }
+
+#[test]
+fn poll_reads_samples_but_leaves_the_wakeups() {
+    let domain = TestDomain::new().unwrap();
+    let (producer, consumer) = nodes(&domain);
+    let settings = StreamSettings::latest_value().with_buffer(4);
+    let publisher = StreamPublisher::<Sample>::create(&producer, TOPIC, &settings).unwrap();
+    let subscriber = StreamSubscriber::<Sample>::create(&consumer, TOPIC, &settings).unwrap();
+    subscriber.drain_wakeups().unwrap();
+    subscriber.take_wakeups();
+
+    publisher.publish(Sample::new(1)).unwrap();
+    publisher.publish(Sample::new(2)).unwrap();
+    assert_eq!(subscriber.poll_latest().unwrap().map(|s| s.seq), Some(2));
+    assert_eq!(subscriber.poll_latest().unwrap(), None);
+    publisher.publish(Sample::new(3)).unwrap();
+    let mut seen = Vec::new();
+    assert_eq!(subscriber.poll_all(|s| seen.push(s.seq)).unwrap(), 1);
+    assert_eq!(seen, vec![3]);
+    // The wake-ups are still pending (coalesced into one notification).
+    assert_eq!(subscriber.take_wakeups(), edm_ipc::Wakeups::default());
+    assert!(subscriber.drain_wakeups().unwrap().samples >= 1);
+}
