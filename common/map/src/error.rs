@@ -1,0 +1,73 @@
+//! Errors of the map library.
+
+use edm_dynamics::KernelError;
+
+/// Everything that can go wrong while computing, tracing, drawing or writing a map.
+#[derive(Debug, thiserror::Error)]
+pub enum MapError {
+    #[error("the dynamics kernel failed: {0}")]
+    Kernel(#[from] KernelError),
+    #[error("a map spans 2 or 3 distinct joints, got {0:?}")]
+    BadJointCount(Vec<usize>),
+    #[error("joint index {index} is out of range (the model has {dof} joints)")]
+    JointOutOfRange { index: usize, dof: usize },
+    #[error("joint {0} is listed twice")]
+    DuplicateJoint(usize),
+    #[error("the configuration has {got} values, the model has {expected} joints")]
+    WrongLength { expected: usize, got: usize },
+    #[error("range of axis {axis} is empty or not finite: [{lo}, {hi}]")]
+    BadRange { axis: usize, lo: f64, hi: f64 },
+    #[error("grid resolution must be at least 2 per axis, got {0}")]
+    BadResolution(usize),
+    #[error("the point {point:?} lies outside the map")]
+    OutsideMap { point: Vec<f64> },
+    #[error("Z2 restricted to the map's joints vanishes at {point:?}: no direction is defined")]
+    Degenerate { point: Vec<f64> },
+    #[error(
+        "the zero-disturbance set through {point:?} is not a surface: Z2 restricted to the map's \
+         joints has rank {rank} (a surface needs rank ≤ 1 of 3)"
+    )]
+    NotASurface { point: Vec<f64>, rank: usize },
+    #[error("drawing failed: {0}")]
+    Plot(String),
+    #[error("font registration failed: {0}")]
+    Font(String),
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("CSV error on {path}: {source}")]
+    Csv {
+        path: String,
+        #[source]
+        source: csv::Error,
+    },
+    #[error("JSON error on {path}: {source}")]
+    Json {
+        path: String,
+        #[source]
+        source: serde_json::Error,
+    },
+    #[error("path file {path}: {message}")]
+    PathFile { path: String, message: String },
+}
+
+impl MapError {
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        MapError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+    pub(crate) fn csv(path: &std::path::Path, source: csv::Error) -> Self {
+        MapError::Csv {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+    pub(crate) fn plot<E: std::fmt::Debug>(e: E) -> Self {
+        MapError::Plot(format!("{e:?}"))
+    }
+}

@@ -1,0 +1,37 @@
+//! The Enhanced Disturbance Map (Torres & Dubowsky): where in joint space arm motion disturbs
+//! the spacecraft attitude, and along which directions it does not.
+//!
+//! - [`slice`]: a map's axes (2 or 3 joints), their ranges and the values of the other joints.
+//! - [`local`]: `Z2` restricted to the axes at one point: σmax, σmin, zero-disturbance directions.
+//! - [`field`]: σmax (and the zero-disturbance direction) on 2-D and 3-D grids, in parallel.
+//! - [`trace`]: zero-disturbance lines as curves (adaptive Dormand–Prince, consistent
+//!   orientation), single lines and evenly spaced families.
+//! - [`surface`]: the zero-disturbance surface of a 3-joint map through a point, as a mesh.
+//! - [`render`], [`render3d`]: pictures (PNG and SVG) in the style of the paper's Figures 4/8.
+//! - [`export`]: CSV/JSON data and OBJ/PLY meshes; [`pathfile`]: joint-path CSV files.
+//!
+//! Units: map coordinates are joint values (rad for rotational joints, m for prismatic);
+//! σ values are rad of spacecraft rotation per rad (or m) of joint motion; directions are in
+//! map coordinates. Pictures label angles in degrees.
+
+pub mod colormap;
+pub mod error;
+pub mod export;
+pub mod field;
+pub mod local;
+pub mod ode;
+pub mod pathfile;
+pub mod progress;
+pub mod render;
+pub mod render3d;
+pub mod slice;
+pub mod surface;
+pub mod trace;
+
+pub use error::MapError;
+pub use field::{Field2, Field3, compute_field2, compute_field3};
+pub use progress::{NoProgress, Progress, TerminalProgress};
+pub use slice::MapSlice;
+pub use surface::{SurfaceMesh, SurfaceOptions, zero_disturbance_surface};
+
+pub use trace::{FamilyOptions, LineTracer, StopReason, TraceOptions, ZeroLine, trace_family};
