@@ -29,6 +29,10 @@ pub fn now_ns() -> u64 {
 
 /// Sleeps until the absolute `CLOCK_MONOTONIC` time `deadline_ns` (nanoseconds), without
 /// drift from the time it takes to compute the deadline. Returns at once if it has passed.
+///
+/// Subject to the thread's timer slack (Linux default 50 µs for normal threads): measured
+/// 68 µs median lateness here versus 24 µs for [`crate::PeriodicTimer`]; pace real-time
+/// loops with the timer.
 pub fn sleep_until_ns(deadline_ns: u64) -> Result<(), SleepError> {
     let ts = ns_to_timespec(deadline_ns);
     // SAFETY: `ts` is a valid timespec; the remainder pointer may be null with TIMER_ABSTIME.

@@ -1,5 +1,7 @@
 //! Nodes: creation with the explicit settings, dead-node cleanup, listing nodes.
 
+use core::time::Duration;
+
 use iceoryx2::node::{
     NodeCleanupFailure, NodeCreationFailure, NodeListFailure, NodeState, NodeView,
 };
@@ -110,9 +112,12 @@ pub fn list_nodes(settings: &IpcSettings) -> Result<Vec<NodeInfo>, NodeListError
     Ok(nodes)
 }
 
+/// How long a dead-node cleanup waits for another cleaner of the same node.
+pub const CLEANUP_TIMEOUT: Duration = Duration::from_secs(1);
+
 /// Removes the stale resources of every dead node of the domain (what a crashed process
-/// left in /dev/shm and the root path, and its ports in live services). Nodes another
-/// process is already cleaning are skipped, not reported as failures.
+/// left in /dev/shm and the root path, and its ports in live services). Waits up to
+/// [`CLEANUP_TIMEOUT`] per node when another thread or process is cleaning it.
 pub fn cleanup_dead_nodes(settings: &IpcSettings) -> Result<DeadNodeCleanup, NodeListError> {
     let mut dead = Vec::new();
     Node::<Ipc>::list(settings.config(), |state| {
@@ -125,12 +130,14 @@ pub fn cleanup_dead_nodes(settings: &IpcSettings) -> Result<DeadNodeCleanup, Nod
 
     let mut report = DeadNodeCleanup::default();
     for (info, view) in dead {
-        match view.try_remove_stale_resources() {
+        // Blocking with a timeout, not `try_`: iceoryx2 0.10 lets only one thread per
+        // *process* clean at a time (a process-wide flag, whatever the domain), and
+        // `try_remove_stale_resources` then fails with AnotherInstanceIsCleaningUpTheNode
+        // for an unrelated node.
+        match view.blocking_remove_stale_resources(CLEANUP_TIMEOUT) {
             Ok(()) => report.removed.push(info),
-            Err(
-                NodeCleanupFailure::ResourcesAlreadyCleanedUp
-                | NodeCleanupFailure::AnotherInstanceIsCleaningUpTheNode,
-            ) => {}
+            // Another process finished it meanwhile.
+            Err(NodeCleanupFailure::ResourcesAlreadyCleanedUp) => {}
             Err(e) => report.failed.push((info, e)),
         }
     }

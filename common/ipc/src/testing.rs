@@ -11,7 +11,8 @@ static COUNTER: AtomicU32 = AtomicU32::new(0);
 
 /// A unique iceoryx2 domain (prefix `edmt<pid>x<n>_`, root path
 /// `<tmp>/edm-ipc/<pid>-<n>`) built from the embedded config. Dropping it removes every
-/// file of the domain, also when the test failed (the guard is dropped during unwinding).
+/// file of the domain and the whole root directory, also when the test failed (the guard
+/// is dropped during unwinding).
 #[derive(Debug)]
 pub struct TestDomain {
     settings: IpcSettings,
@@ -61,5 +62,7 @@ impl TestDomain {
 impl Drop for TestDomain {
     fn drop(&mut self) {
         let _ = self.settings.remove_files();
+        // The root path belongs to this domain alone: also remove what the test put there.
+        let _ = std::fs::remove_dir_all(self.settings.root_path());
     }
 }
