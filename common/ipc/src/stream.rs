@@ -63,6 +63,11 @@ pub mod event_ids {
 
 /// Quality-of-service of one stream; both ends must use the same values (they come from
 /// the topic table).
+///
+/// Each publisher preallocates (and zeroes, at creation)
+/// `max_subscribers · (buffer + 2) + history + 2` samples of `T` in shared memory
+/// (iceoryx2 0.10's formula; 67 samples for [`StreamSettings::latest_value`]): lower
+/// `max_subscribers` for large payloads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StreamSettings {
     /// Samples a subscriber queues; when full the oldest is overwritten (latest value wins).
