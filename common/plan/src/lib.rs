@@ -1,1 +1,33 @@
-//! edm-plan
+//! Path planning with the Enhanced Disturbance Map (Torres & Dubowsky): each method returns a
+//! geometric joint path, which [`trajectory::time_parameterize`] turns into a
+//! time-parameterised trajectory with a velocity [`profile::Profile`], and
+//! [`metrics::compute_metrics`] measures with the kernel.
+//!
+//! - [`path`]: straight segments, C² splines, ODE-defined curves;
+//! - [`hotspot`]: the hot-spot method as a graph search on the map, refined;
+//! - [`relocate`]: spacecraft relocation for planar two-joint systems;
+//! - [`zero`]: zero-disturbance paths of redundant arms (joint goal; end-effector goal with
+//!   the spacecraft held or free floating);
+//! - [`ee`]: inertial end-effector kinematics and inverse kinematics; [`pose`]: the
+//!   spacecraft pose.
+//!
+//! Units: SI, angles in rad; joint paths in rad (m for prismatic joints); inertial vectors
+//! `_n`, spacecraft body axes `_b`.
+
+pub mod ee;
+pub mod error;
+pub mod hotspot;
+pub mod metrics;
+pub mod path;
+pub mod pose;
+pub mod profile;
+pub mod relocate;
+pub mod trajectory;
+pub mod zero;
+
+pub use ee::{BaseMode, EeTask};
+pub use error::PlanError;
+pub use metrics::{Metrics, compute_metrics};
+pub use pose::SpacecraftPose;
+pub use profile::Profile;
+pub use trajectory::{Timing, Trajectory, time_parameterize};

@@ -1,0 +1,121 @@
+//! Metrics of a trajectory, recomputed with the kernel at every sample.
+
+use edm_dynamics::{JointState, Workspace, evaluate};
+use edm_model::Model;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use crate::error::PlanError;
+use crate::trajectory::Trajectory;
+
+/// Per-sample wheel terms (body axes): the hook for per-wheel values. A wheel cluster with
+/// spin axes `G` maps each `wheel_torque_b` to wheel torques `u = G⁺ τ` (edm-wheels).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WheelSample {
+    pub t_s: f64,
+    /// `h_w,b` (N·m·s): wheel momentum that holds the attitude still.
+    pub wheel_momentum_b: [f64; 3],
+    /// `τ_w,b` (N·m): torque of the wheel motors on their rotors.
+    pub wheel_torque_b: [f64; 3],
+    /// `ω_b = Z2 q̇` (rad/s): the spacecraft rate the motion would cause free floating.
+    pub omega_b: [f64; 3],
+}
+
+/// Fuel used by the attitude and position jets; only the simulator's lockstep mode can
+/// compute it (issue 5), so planners leave it empty.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FuelMetrics {
+    pub rotational: f64,
+    pub translational: f64,
+}
+
+/// Metrics of one trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// `∫ |Z2(q) q̇| dt` (rad), composite Simpson over the samples.
+    pub rotational_disturbance_rad: f64,
+    /// Largest `|ω_b| = |Z2 q̇|` (rad/s).
+    pub peak_omega_rad_s: f64,
+    /// Largest `|τ_w,b|` (N·m).
+    pub peak_wheel_torque_nm: f64,
+    /// Largest `|h_w,b|` (N·m·s).
+    pub peak_wheel_momentum_nms: f64,
+    /// Joint-space length `∫ |q̇| dt` (rad or m).
+    pub path_length_rad: f64,
+    pub duration_s: f64,
+    /// Distance of the end effector from its goal at the end (m), when there is one.
+    pub ee_error_m: Option<f64>,
+    /// Filled by the simulator's lockstep mode; `None` here.
+    pub fuel: Option<FuelMetrics>,
+}
+
+/// The wheel terms at every sample.
+pub fn wheel_history(model: &Model, traj: &Trajectory) -> Result<Vec<WheelSample>, PlanError> {
+    let mut ws = Workspace::new(model);
+    let mut out = Vec::with_capacity(traj.len());
+    for k in 0..traj.len() {
+        evaluate(
+            model,
+            &mut ws,
+            JointState {
+                q: &traj.q[k],
+                qd: &traj.qd[k],
+                qdd: &traj.qdd[k],
+            },
+        )?;
+        let v = |v: &Vector3<f64>| [v.x, v.y, v.z];
+        out.push(WheelSample {
+            t_s: traj.t[k],
+            wheel_momentum_b: v(ws.wheel_momentum_b()),
+            wheel_torque_b: v(ws.wheel_torque_b()),
+            omega_b: v(ws.omega_b()),
+        });
+    }
+    Ok(out)
+}
+
+/// Composite Simpson over evenly spaced samples (trapezoid on a last odd interval).
+pub fn simpson(t: &[f64], f: &[f64]) -> f64 {
+    let n = t.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let h = (t[n - 1] - t[0]) / (n - 1) as f64;
+    let pairs = (n - 1) / 2;
+    let mut sum = 0.0;
+    for p in 0..pairs {
+        let i = 2 * p;
+        sum += h / 3.0 * (f[i] + 4.0 * f[i + 1] + f[i + 2]);
+    }
+    if (n - 1) % 2 == 1 {
+        sum += 0.5 * h * (f[n - 2] + f[n - 1]);
+    }
+    sum
+}
+
+/// Metrics of `traj`; `ee_error_m` is passed in by the method that knows the goal.
+pub fn compute_metrics(
+    model: &Model,
+    traj: &Trajectory,
+    ee_error_m: Option<f64>,
+) -> Result<Metrics, PlanError> {
+    let hist = wheel_history(model, traj)?;
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let omega: Vec<f64> = hist.iter().map(|h| norm(h.omega_b)).collect();
+    let speed: Vec<f64> = traj
+        .qd
+        .iter()
+        .map(|qd| qd.iter().map(|v| v * v).sum::<f64>().sqrt())
+        .collect();
+    let peak = |f: &dyn Fn(&WheelSample) -> f64| hist.iter().map(f).fold(0.0, f64::max);
+    Ok(Metrics {
+        rotational_disturbance_rad: simpson(&traj.t, &omega),
+        peak_omega_rad_s: omega.iter().copied().fold(0.0, f64::max),
+        peak_wheel_torque_nm: peak(&|h| norm(h.wheel_torque_b)),
+        peak_wheel_momentum_nms: peak(&|h| norm(h.wheel_momentum_b)),
+        path_length_rad: simpson(&traj.t, &speed),
+        duration_s: traj.duration(),
+        ee_error_m,
+        fuel: None,
+    })
+}
