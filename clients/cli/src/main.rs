@@ -1,7 +1,9 @@
 //! `edm`: the command-line client of the Enhanced Disturbance Map tools.
 
 mod bench_cmd;
+mod map_cmd;
 mod model_cmd;
+mod plan_cmd;
 mod values;
 mod z2_cmd;
 
@@ -31,6 +33,10 @@ enum Command {
     /// Measure the kernel's per-cycle cost in-process.
     #[command(subcommand)]
     Bench(bench_cmd::BenchCommand),
+    /// Enhanced Disturbance Map of 2 or 3 joints: σmax, zero-disturbance lines/surface, pictures.
+    Map(map_cmd::MapArgs),
+    /// Plan a joint trajectory (straight, hot-spot, relocate, zero-disturbance) with metrics.
+    Plan(plan_cmd::PlanArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -47,6 +53,8 @@ fn main() -> std::process::ExitCode {
         Command::Model(c) => model_cmd::run(c),
         Command::Z2(a) => z2_cmd::run(a),
         Command::Bench(c) => bench_cmd::run(c),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Plan(a) => plan_cmd::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
