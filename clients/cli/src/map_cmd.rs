@@ -130,8 +130,10 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
         for f in &files {
             let c = f.coords(&slice, &model)?;
             let points: Vec<[f64; 2]> = c.iter().map(|v| [v[0], v[1]]).collect();
-            if let (Some(a), Some(b)) = (points.first(), points.last()) {
-                if markers.is_empty() {
+            if let (Some(a), Some(b)) = (points.first(), points.last())
+                && markers.is_empty()
+            {
+                {
                     markers.push(Marker {
                         label: "I".into(),
                         at: *a,
