@@ -1,0 +1,118 @@
+//! Joint trajectories `q(t)` with `q̇(t)` and `q̈(t)` in the model's joint order: from CSV
+//! samples (clamped cubic spline, [`spline`]) or programmatic rest-to-rest profiles
+//! ([`profile`]). Times are simulation time (s); before the first and after the last time the
+//! end configuration is held.
+
+pub mod csv;
+pub mod profile;
+pub mod spline;
+
+pub use self::csv::parse_csv;
+pub use profile::{Profile, ProfiledPath};
+pub use spline::SplineTrajectory;
+
+/// Which one-sided limit to take where `q̈` jumps (at the ends of a profile or a spline,
+/// between segments). An integrator stage at the start of a step uses the right limit, one at
+/// the end of a step the left limit, so a jump on a step boundary costs no accuracy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// Errors from building or reading a trajectory.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrajectoryError {
+    #[error("trajectory CSV header: {0}")]
+    Header(String),
+    #[error("trajectory CSV: {0}")]
+    Csv(String),
+    #[error("trajectory CSV line {line}, column '{column}': '{text}' is not a number")]
+    NotANumber {
+        line: usize,
+        column: String,
+        text: String,
+    },
+    #[error("trajectory CSV line {line}, column '{column}': the value is not finite")]
+    NonFinite { line: usize, column: String },
+    #[error(
+        "trajectory CSV line {line}: time {time} s does not increase (previous row: {previous} s); \
+         times must be strictly increasing"
+    )]
+    NonMonotonic {
+        line: usize,
+        previous: f64,
+        time: f64,
+    },
+    #[error("a trajectory needs at least 2 samples, got {0}")]
+    TooFewSamples(usize),
+    #[error(
+        "sample times must be finite and strictly increasing: row {row} has {time} s after {previous} s"
+    )]
+    NotIncreasing {
+        row: usize,
+        previous: f64,
+        time: f64,
+    },
+    #[error("sample {row} has {got} values, expected {expected}")]
+    RowLength {
+        row: usize,
+        expected: usize,
+        got: usize,
+    },
+    #[error("sample {row}, joint {joint}: the value is not finite")]
+    NonFiniteSample { row: usize, joint: usize },
+    #[error("a segment duration or start time must be positive and finite, got {0} s")]
+    BadDuration(f64),
+}
+
+/// A joint trajectory of either kind.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Trajectory {
+    Spline(SplineTrajectory),
+    Profiled(ProfiledPath),
+}
+
+impl Trajectory {
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        match self {
+            Trajectory::Spline(s) => s.dof(),
+            Trajectory::Profiled(p) => p.dof(),
+        }
+    }
+    /// When the motion starts (s).
+    pub fn start_time(&self) -> f64 {
+        match self {
+            Trajectory::Spline(s) => s.start_time(),
+            Trajectory::Profiled(p) => p.start_time(),
+        }
+    }
+    /// When the motion ends (s).
+    pub fn end_time(&self) -> f64 {
+        match self {
+            Trajectory::Spline(s) => s.end_time(),
+            Trajectory::Profiled(p) => p.end_time(),
+        }
+    }
+    /// Writes `q` (rad or m), `q̇` (/s) and `q̈` (/s²) at time `t` (s); each slice has
+    /// [`Trajectory::dof`] entries. Does not allocate.
+    pub fn sample(&self, t: f64, side: Side, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        match self {
+            Trajectory::Spline(s) => s.sample(t, side, q, qd, qdd),
+            Trajectory::Profiled(p) => p.sample(t, side, q, qd, qdd),
+        }
+    }
+}
+
+impl From<SplineTrajectory> for Trajectory {
+    fn from(s: SplineTrajectory) -> Self {
+        Trajectory::Spline(s)
+    }
+}
+
+impl From<ProfiledPath> for Trajectory {
+    fn from(p: ProfiledPath) -> Self {
+        Trajectory::Profiled(p)
+    }
+}
