@@ -1,0 +1,87 @@
+//! Cost of one simulator step for the 7-DOF model at a 1 ms step, and the real-time factor.
+//!
+//! `cargo bench -p edm-simulation --bench step` (criterion medians per step), then a 60 s
+//! simulated run per mode timed by the wall clock: real-time factor = simulated / wall time.
+#![allow(clippy::unwrap_used)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group};
+use edm_simulation::{ArmMode, ControlMode, Profile, ProfiledPath, SimConfig, Simulator};
+
+const MODEL: &str = "arm7_large_spacecraft";
+
+/// A path that keeps every joint moving for an hour: 2 s half-sine moves between waypoints.
+fn simulator(mode: ControlMode, arm: ArmMode) -> Simulator {
+    let model = edm_model::builtin::resolve(MODEL).unwrap().model;
+    let n = model.dof();
+    let waypoints: Vec<Vec<f64>> = (0..1801)
+        .map(|k| {
+            (0..n)
+                .map(|j| 0.6 * ((k as f64) * 0.7 + j as f64 * 1.3).sin())
+                .collect()
+        })
+        .collect();
+    let durations = vec![2.0; waypoints.len() - 1];
+    let path = ProfiledPath::through(0.0, waypoints, &durations, Profile::HalfSine).unwrap();
+    let mut c = SimConfig::default();
+    c.control.mode = mode;
+    c.arm.mode = arm;
+    Simulator::with_trajectory(model, &c, path.into()).unwrap()
+}
+
+const CASES: [(&str, ControlMode, ArmMode); 5] = [
+    ("free/prescribed", ControlMode::Free, ArmMode::Prescribed),
+    (
+        "wheels/prescribed",
+        ControlMode::Wheels,
+        ArmMode::Prescribed,
+    ),
+    ("jets/prescribed", ControlMode::Jets, ArmMode::Prescribed),
+    (
+        "wheels+jets/prescribed",
+        ControlMode::WheelsJets,
+        ArmMode::Prescribed,
+    ),
+    (
+        "wheels+jets/tracking",
+        ControlMode::WheelsJets,
+        ArmMode::Tracking,
+    ),
+];
+
+fn bench_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group(format!("step_1ms/{MODEL}"));
+    for (name, mode, arm) in CASES {
+        let mut sim = simulator(mode, arm);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                sim.step().unwrap();
+                black_box(sim.state().time_s)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    println!("\nreal-time factor, {MODEL}, 1 ms step, 60 s simulated per mode (wall clock):");
+    for (name, mode, arm) in CASES {
+        let mut sim = simulator(mode, arm);
+        let start = Instant::now();
+        while sim.time() < 60.0 - 1e-9 {
+            sim.step().unwrap();
+        }
+        let wall = start.elapsed().as_secs_f64();
+        println!(
+            "  {name:<24} {:>7.2} µs/step, {:>6.0}x real time",
+            wall / 60_000.0 * 1e6,
+            60.0 / wall
+        );
+    }
+}
