@@ -4,6 +4,7 @@ mod bench_cmd;
 mod map_cmd;
 mod model_cmd;
 mod plan_cmd;
+mod sim_cmd;
 mod values;
 mod z2_cmd;
 
@@ -33,6 +34,8 @@ enum Command {
     /// Measure the kernel's per-cycle cost in-process.
     #[command(subcommand)]
     Bench(bench_cmd::BenchCommand),
+    /// Simulate a joint trajectory (free, wheels, jets) and report attitude, fuel, momentum.
+    Sim(sim_cmd::SimArgs),
     /// Enhanced Disturbance Map of 2 or 3 joints: σmax, zero-disturbance lines/surface, pictures.
     Map(map_cmd::MapArgs),
     /// Plan a joint trajectory (straight, hot-spot, relocate, zero-disturbance) with metrics.
@@ -53,6 +56,7 @@ fn main() -> std::process::ExitCode {
         Command::Model(c) => model_cmd::run(c),
         Command::Z2(a) => z2_cmd::run(a),
         Command::Bench(c) => bench_cmd::run(c),
+        Command::Sim(a) => sim_cmd::run(a),
         Command::Map(a) => map_cmd::run(a),
         Command::Plan(a) => plan_cmd::run(a),
     };

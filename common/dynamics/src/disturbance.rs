@@ -26,6 +26,7 @@ pub fn disturbance_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Resul
 }
 
 /// The block solve; `A` and `B` are current.
+#[inline(always)]
 pub(crate) fn disturbance_matrix_unchecked(ws: &mut Workspace) -> Result<(), KernelError> {
     let root = ws.composite[0];
     let m = root.mass;
@@ -36,17 +37,20 @@ pub(crate) fn disturbance_matrix_unchecked(ws: &mut Workspace) -> Result<(), Ker
     let chol = s
         .cholesky()
         .ok_or(KernelError::InertiaNotPositiveDefinite)?;
-    for j in 0..ws.n {
-        let b = ws.b.column(j);
-        let bv: Vector3<f64> = b.fixed_rows::<3>(0).into_owned();
-        let bw: Vector3<f64> = b.fixed_rows::<3>(3).into_owned();
+    let (b, z, kk) = (ws.b.as_slice(), ws.z.as_mut_slice(), ws.k.as_mut_slice());
+    for ((bc, zc), kc) in b
+        .chunks_exact(6)
+        .zip(z.chunks_exact_mut(6))
+        .zip(kk.chunks_exact_mut(3))
+    {
+        let bv = Vector3::new(bc[0], bc[1], bc[2]);
+        let bw = Vector3::new(bc[3], bc[4], bc[5]);
         let k = bw - c.cross(&bv);
         let z2 = -chol.solve(&k);
         let z1 = -bv / m + c.cross(&z2);
-        ws.k.column_mut(j).copy_from(&k);
-        let mut zc = ws.z.column_mut(j);
-        zc.fixed_rows_mut::<3>(0).copy_from(&z1);
-        zc.fixed_rows_mut::<3>(3).copy_from(&z2);
+        kc.copy_from_slice(k.as_slice());
+        zc[..3].copy_from_slice(z1.as_slice());
+        zc[3..].copy_from_slice(z2.as_slice());
     }
     Ok(())
 }

@@ -4,7 +4,7 @@ use edm_model::Model;
 
 use crate::disturbance::disturbance_matrix_unchecked;
 use crate::error::{KernelError, check_vector};
-use crate::kinematics::forward_kinematics_unchecked;
+use crate::kinematics::forward_pass_with_rates;
 use crate::momentum::momentum_blocks_unchecked;
 use crate::wheel::wheel_terms_unchecked;
 use crate::workspace::Workspace;
@@ -29,10 +29,18 @@ pub fn evaluate(
     check_vector("q", state.q, ws.n)?;
     check_vector("qd", state.qd, ws.n)?;
     check_vector("qdd", state.qdd, ws.n)?;
-    forward_kinematics_unchecked(ws, state.q);
+    passes(ws, state)
+}
+
+/// The passes, compiled twice: for the baseline x86-64 CPU and, chosen once at run time
+/// when the CPU has them, for AVX2 + FMA (VEX-encoded, wider registers: about 13 % fewer
+/// instructions here). The passes are `#[inline(always)]` so each version contains them all.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn passes(ws: &mut Workspace, state: JointState<'_>) -> Result<(), KernelError> {
+    let sums = forward_pass_with_rates(ws, state.q, state.qd, state.qdd);
     momentum_blocks_unchecked(ws);
     disturbance_matrix_unchecked(ws)?;
     ws.svd.decompose(&ws.z)?;
-    wheel_terms_unchecked(ws, state.qd, state.qdd);
+    wheel_terms_unchecked(ws, state.qd, &sums);
     Ok(())
 }

@@ -4,26 +4,8 @@ use edm_model::Model;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{KernelError, check_vector};
-use crate::spatial::{Placement, Twist};
-use crate::workspace::Workspace;
-
-/// `Rot(axis, angle)` for a unit axis (Rodrigues).
-#[inline]
-pub(crate) fn axis_angle(a: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = angle.sin_cos();
-    let t = 1.0 - c;
-    Matrix3::new(
-        c + t * a.x * a.x,
-        t * a.x * a.y - s * a.z,
-        t * a.x * a.z + s * a.y,
-        t * a.x * a.y + s * a.z,
-        c + t * a.y * a.y,
-        t * a.y * a.z - s * a.x,
-        t * a.x * a.z - s * a.y,
-        t * a.y * a.z + s * a.x,
-        c + t * a.z * a.z,
-    )
-}
+use crate::spatial::{Placement, SpatialInertia, Twist};
+use crate::workspace::{JointConstants, Workspace};
 
 /// Places every body in the spacecraft frame for joint positions `q` (rad or m).
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
@@ -33,64 +15,214 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64]) -> Resul
     Ok(())
 }
 
+/// Joint j's body placed from its parent's pose (spacecraft frame): the body frame in its
+/// parent, the body's rotation and origin in the spacecraft frame, the joint axis there.
+#[inline(always)]
+fn place(
+    c: &JointConstants,
+    rotational: bool,
+    rp: &Matrix3<f64>,
+    pp: &Vector3<f64>,
+    qj: f64,
+) -> (Placement, Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    let local = if rotational {
+        let (s, co) = qj.sin_cos();
+        Placement {
+            rot: c.cos_term * co + c.sin_term * s + c.const_term,
+            pos: c.origin_pos,
+        }
+    } else {
+        Placement {
+            rot: c.origin_rot,
+            pos: c.origin_pos + c.axis_parent * qj,
+        }
+    };
+    let rot = rp * local.rot;
+    let pos = pp + rp * local.pos;
+    (local, rot, pos, rp * c.axis_parent)
+}
+
+/// The unit-rate twist of a joint at the spacecraft origin.
+#[inline(always)]
+fn joint_twist(rotational: bool, pos: &Vector3<f64>, axis_b: &Vector3<f64>) -> Twist {
+    if rotational {
+        Twist {
+            v: pos.cross(axis_b),
+            w: *axis_b,
+        }
+    } else {
+        Twist {
+            v: *axis_b,
+            w: Vector3::zeros(),
+        }
+    }
+}
+
+/// A body's inertia in spacecraft axes, from its mass, its centre of mass `c` in the
+/// spacecraft frame, its rotation `R` and its inertia `I` about the centre of mass in its own
+/// axes: returns the spatial inertia about the spacecraft origin (`J = R I Rᵀ + m (|c|² 1 −
+/// c cᵀ)`) and `R I Rᵀ`, each computed on one triangle (both are symmetric).
+#[inline(always)]
+fn body_inertia_b(
+    mass: f64,
+    c: &Vector3<f64>,
+    r: &Matrix3<f64>,
+    i: &Matrix3<f64>,
+) -> (SpatialInertia, Matrix3<f64>) {
+    let t = r * i;
+    let e =
+        |a: usize, b: usize| t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    let about_com = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    let cc = c.norm_squared();
+    let p = |a: usize, b: usize| mass * c[a] * c[b];
+    let (pxy, pxz, pyz) = (p(0, 1), p(0, 2), p(1, 2));
+    let rot_origin = Matrix3::new(
+        xx + mass * cc - p(0, 0),
+        xy - pxy,
+        xz - pxz,
+        xy - pxy,
+        yy + mass * cc - p(1, 1),
+        yz - pyz,
+        xz - pxz,
+        yz - pyz,
+        zz + mass * cc - p(2, 2),
+    );
+    (
+        SpatialInertia {
+            mass,
+            first_moment: c * mass,
+            rot_origin,
+        },
+        about_com,
+    )
+}
+
 /// The pass itself; `q` has been checked.
 pub(crate) fn forward_kinematics_unchecked(ws: &mut Workspace, q: &[f64]) {
     ws.rot_b[0] = Matrix3::identity();
     ws.pos_b[0] = Vector3::zeros();
+    ws.composite[0] = ws.spatial_local[0];
     for (j, &qj) in q.iter().enumerate().take(ws.n) {
         let i = j + 1;
         let p = ws.parent[i];
-        let rp = ws.rot_b[p];
-        let ro = ws.origin_rot[j];
-        let a = ws.axis_local[j];
-        let frame = rp * ro; // joint frame at q = 0, spacecraft axes
-        let axis_b = frame * a;
-        if ws.rotational[j] {
-            let rq = axis_angle(&a, qj);
-            let local_rot = ro * rq;
-            ws.joint_placement[j] = Placement {
-                rot: local_rot,
-                pos: ws.origin_pos[j],
-            };
-            ws.rot_b[i] = frame * rq;
-            ws.pos_b[i] = ws.pos_b[p] + rp * ws.origin_pos[j];
-            ws.joint_twist_b[j] = Twist {
-                v: ws.pos_b[i].cross(&axis_b),
-                w: axis_b,
-            };
-        } else {
-            let local_pos = ws.origin_pos[j] + ro * a * qj;
-            ws.joint_placement[j] = Placement {
-                rot: ro,
-                pos: local_pos,
-            };
-            ws.rot_b[i] = frame;
-            ws.pos_b[i] = ws.pos_b[p] + rp * local_pos;
-            ws.joint_twist_b[j] = Twist {
-                v: axis_b,
-                w: Vector3::zeros(),
-            };
-        }
+        let rotational = ws.rotational[j];
+        let (local, rot, pos, axis_b) = place(
+            &ws.joint_consts[j],
+            rotational,
+            &ws.rot_b[p],
+            &ws.pos_b[p],
+            qj,
+        );
+        ws.joint_twist_b[j] = joint_twist(rotational, &pos, &axis_b);
         ws.axis_b[j] = axis_b;
+        ws.joint_placement[j] = local;
+        let com = pos + rot * ws.com_local[i];
+        ws.composite[i] = body_inertia_b(ws.mass[i], &com, &rot, &ws.inertia_local[i]).0;
+        ws.rot_b[i] = rot;
+        ws.pos_b[i] = pos;
     }
-    for i in 0..=ws.n {
-        let r = ws.rot_b[i];
-        ws.com_b[i] = ws.pos_b[i] + r * ws.com_local[i];
-        ws.inertia_b[i] = r * ws.inertia_local[i] * r.transpose();
+}
+
+/// Sums over the bodies the wheel-torque pass needs (spacecraft frame, spacecraft held):
+/// `Σ (Iᵢ ω̇ᵢ + ωᵢ × Iᵢ ωᵢ + mᵢ cᵢ × c̈ᵢ)` and `Σ mᵢ c̈ᵢ`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RateSums {
+    pub(crate) angular: Vector3<f64>,
+    pub(crate) linear: Vector3<f64>,
+}
+
+/// Forward kinematics fused with the outward rate pass of [`crate::wheel`]: one loop over the
+/// joints places each body and propagates its angular velocity `ω`, angular acceleration
+/// `ω̇` and the acceleration of its origin (spacecraft held), accumulating the wheel-torque
+/// sums on the way (they need accelerations, not velocities, of the centres of mass). Inputs have been checked. The per-cycle path uses this
+/// instead of [`forward_kinematics_unchecked`] (it skips the body-in-parent placements only
+/// the Newton–Euler pass needs).
+#[inline(always)]
+pub(crate) fn forward_pass_with_rates(
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> RateSums {
+    ws.rot_b[0] = Matrix3::identity();
+    ws.pos_b[0] = Vector3::zeros();
+    ws.composite[0] = ws.spatial_local[0];
+    ws.body_w[0] = Vector3::zeros();
+    ws.body_wd[0] = Vector3::zeros();
+    ws.origin_a[0] = Vector3::zeros();
+    let mut sums = RateSums {
+        angular: Vector3::zeros(),
+        linear: Vector3::zeros(),
+    };
+    for j in 0..ws.n {
+        let i = j + 1;
+        let p = ws.parent[i];
+        let rotational = ws.rotational[j];
+        let pp = ws.pos_b[p];
+        let (_, rot, pos, a) = place(&ws.joint_consts[j], rotational, &ws.rot_b[p], &pp, q[j]);
+        ws.joint_twist_b[j] = joint_twist(rotational, &pos, &a);
+        ws.axis_b[j] = a;
+        let com = pos + rot * ws.com_local[i];
+        let m = ws.mass[i];
+        let (body, inertia) = body_inertia_b(m, &com, &rot, &ws.inertia_local[i]);
+        ws.composite[i] = body;
+        ws.rot_b[i] = rot;
+        ws.pos_b[i] = pos;
+
+        let (wp, wdp) = (ws.body_w[p], ws.body_wd[p]);
+        let d = pos - pp;
+        let mut oa = ws.origin_a[p] + wdp.cross(&d) + wp.cross(&wp.cross(&d));
+        let (w, wd);
+        if rotational {
+            w = wp + a * qd[j];
+            wd = wdp + wp.cross(&a) * qd[j] + a * qdd[j];
+        } else {
+            w = wp;
+            wd = wdp;
+            oa += wp.cross(&a) * (2.0 * qd[j]) + a * qdd[j];
+        }
+        ws.body_w[i] = w;
+        ws.body_wd[i] = wd;
+        ws.origin_a[i] = oa;
+
+        let r = com - pos;
+        let com_acc = oa + wd.cross(&r) + w.cross(&w.cross(&r));
+        sums.angular += inertia * wd + w.cross(&(inertia * w)) + com.cross(&com_acc) * m;
+        sums.linear += com_acc * m;
     }
+    sums
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Rotation3, Unit};
+    use edm_model::{Joint, JointKind, JointLimits};
+    use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion};
 
     #[test]
-    fn rodrigues_matches_nalgebra() {
+    fn the_precomputed_rodrigues_terms_give_origin_times_axis_rotation() {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        let origin = Isometry3::from_parts(
+            Translation3::new(0.1, 0.2, 0.3),
+            UnitQuaternion::from_euler_angles(0.4, -0.2, 1.1),
+        );
+        let joint = Joint {
+            name: "j".into(),
+            kind: JointKind::Revolute,
+            parent: 0,
+            origin,
+            axis,
+            limits: JointLimits::default(),
+            mimics: None,
+        };
+        let c = crate::workspace::JointConstants::new(&joint);
         for angle in [-2.5, -0.1, 0.0, 0.7, 3.0] {
-            let expected = Rotation3::from_axis_angle(&axis, angle);
-            assert!((axis_angle(&axis, angle) - expected.matrix()).norm() < 1e-15);
+            let expected =
+                origin.rotation.to_rotation_matrix() * Rotation3::from_axis_angle(&axis, angle);
+            let (s, co) = f64::sin_cos(angle);
+            let got = c.cos_term * co + c.sin_term * s + c.const_term;
+            assert!((got - expected.matrix()).norm() < 1e-15);
         }
     }
 }

@@ -12,7 +12,6 @@ use nalgebra::Matrix3;
 
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_unchecked;
-use crate::spatial::SpatialInertia;
 use crate::workspace::Workspace;
 use edm_model::geometry::skew;
 
@@ -26,11 +25,11 @@ pub fn momentum_blocks(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(
 }
 
 /// The composite pass; forward kinematics has run.
+#[inline(always)]
 pub(crate) fn momentum_blocks_unchecked(ws: &mut Workspace) {
     let nb = ws.n + 1;
-    for i in 0..nb {
-        ws.composite[i] = SpatialInertia::from_com(ws.mass[i], &ws.com_b[i], &ws.inertia_b[i]);
-    }
+    // Forward kinematics left each body's own inertia about the spacecraft origin in
+    // `composite`; accumulate the subtrees.
     for i in (1..nb).rev() {
         let p = ws.parent[i];
         let c = ws.composite[i];
@@ -47,10 +46,10 @@ pub(crate) fn momentum_blocks_unchecked(ws: &mut Workspace) {
     ws.a.fixed_view_mut::<3, 3>(3, 0).copy_from(&h);
     ws.a.fixed_view_mut::<3, 3>(3, 3)
         .copy_from(&root.rot_origin);
-    for j in 0..ws.n {
+    let b = ws.b.as_mut_slice();
+    for (j, col) in b.chunks_exact_mut(6).enumerate() {
         let momentum = ws.composite[j + 1].momentum(&ws.joint_twist_b[j]);
-        let mut col = ws.b.column_mut(j);
-        col.fixed_rows_mut::<3>(0).copy_from(&momentum.f);
-        col.fixed_rows_mut::<3>(3).copy_from(&momentum.n);
+        col[..3].copy_from_slice(momentum.f.as_slice());
+        col[3..].copy_from_slice(momentum.n.as_slice());
     }
 }

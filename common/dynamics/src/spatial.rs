@@ -116,6 +116,7 @@ pub struct SpatialInertia {
 
 impl SpatialInertia {
     /// From mass, centre of mass and inertia about the centre of mass (same frame).
+    #[inline(always)]
     pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Self {
         SpatialInertia {
             mass,
@@ -125,7 +126,7 @@ impl SpatialInertia {
         }
     }
     /// Momentum of the body moving with twist `t`.
-    #[inline]
+    #[inline(always)]
     pub fn momentum(&self, t: &Twist) -> Wrench {
         Wrench {
             f: t.v * self.mass + t.w.cross(&self.first_moment),

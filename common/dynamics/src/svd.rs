@@ -1,18 +1,22 @@
-//! Singular values, rank, null space of the 3×n disturbance matrix `Z2`.
+//! Singular values, rank and null space of the 3×n disturbance matrix `Z2`.
 //!
-//! Method (no heap allocation, any n ≥ 1, any rank):
-//! 1. Householder QR of `Z2ᵀ` (n×3): `Z2ᵀ = Q [R; 0]`, `R` k×3 with `k = min(n, 3)`.
-//! 2. One-sided Jacobi on the three columns of `R`: `R V = W` with orthogonal columns, so
-//!    `Z2ᵀ = Q [W; 0] Vᵀ`. The singular values are the column norms of `W`, the attitude-space
-//!    directions are the columns of `V`, the joint-space ones are `Q [ŵᵢ; 0]`.
-//! 3. `Ker(Z2)` is the orthogonal complement of the `r` joint-space directions: inside the
-//!    first k coordinates (a k×r Householder QR gives it), plus `Q e_j` for `j ≥ k`.
+//! Method (no heap allocation, any n ≥ 1, any rank), the QR-preconditioned one-sided Jacobi
+//! SVD of Drmač & Veselić, specialised to three rows:
+//! 1. Householder QR of `Z2ᵀ` (n×3) with column pivoting: `Z2ᵀ P = Q [R; 0]`, `R` k×3 upper
+//!    trapezoidal, `k = min(n, 3)`, `|R₀₀| ≥ |R₁₁| ≥ …`.
+//! 2. One-sided Jacobi on the k columns of `Rᵀ` (the rows of R, 3-vectors):
+//!    `Rᵀ V = W` with orthogonal columns and `V` a k×k rotation. Pivoting makes `R` graded,
+//!    so `Rᵀ` is nearly column-orthogonal already and one or two sweeps suffice.
+//! 3. Then `Z2ᵀ = (Q [V; 0]) Σ (P Ŵ)ᵀ`: the singular values are the column norms of `W`,
+//!    the joint-space directions are `Q [V; 0]` (orthonormal by construction, whatever the
+//!    singular values), the attitude-space directions `P Ŵ`. `Ker(Z2)` is spanned by the
+//!    joint-space directions of the zero singular values and by `Q e_j`, `j ≥ k`.
 //!
 //! Why hand-written: nalgebra's dynamic SVD allocates, its thin SVD of a 3×n matrix does not
 //! give the null space, and its 3×3 SVD goes through `RᵀR` (it squares the condition
 //! number, so small singular values of real arms — ratios near 1e-5 — would lose half their
-//! digits). One-sided Jacobi on a 3×3 factor is accurate to a few ulps of `σmax` and costs a
-//! handful of 3-vector rotations; the tests compare it with nalgebra's general SVD.
+//! digits). One-sided Jacobi is accurate to a few ulps of `σmax`; the tests compare it with
+//! nalgebra's general SVD.
 
 use nalgebra::{DMatrix, Matrix3};
 
@@ -23,26 +27,30 @@ use crate::error::KernelError;
 /// near 1e-16, so 1e-9 separates them with margin on both sides.
 pub const RANK_RELATIVE_TOLERANCE: f64 = 1e-9;
 
-/// Jacobi sweeps before giving up (3×3 converges in 3–6).
+/// Jacobi sweeps before giving up (pivoted 3-column problems converge in 1–3).
 const MAX_SWEEPS: usize = 60;
+
+/// Columns count as orthogonal when `|cᵢ·cⱼ| ≤ ORTHOGONALITY · |cᵢ| |cⱼ|`. A few ulps: at
+/// exactly one ulp, rounding in the rotation itself keeps re-creating a residual of that size
+/// and the sweeps never stop.
+const ORTHOGONALITY: f64 = 8.0 * f64::EPSILON;
 
 /// Buffers and results of the decomposition.
 #[derive(Debug, Clone)]
 pub(crate) struct SvdWorkspace {
     n: usize,
     k: usize,
-    /// n×3: `Z2ᵀ`, then the Householder vectors below (and on) the diagonal.
+    /// n×3: `Z2ᵀ P`, then the Householder vectors on and below the diagonal.
     qr: DMatrix<f64>,
     betas: [f64; 3],
     sigma: [f64; 3],
     pub(crate) rank: usize,
-    /// n×3: joint-space singular directions (first `rank` columns valid).
-    pub(crate) right: DMatrix<f64>,
-    /// 3×3: attitude-space singular directions (columns).
+    /// k×k rotation of the Jacobi step, columns sorted like the singular values.
+    v: Matrix3<f64>,
+    /// 3×3: attitude-space directions (columns; the first `rank` are valid).
     pub(crate) left: Matrix3<f64>,
     /// n×n: the first `n − rank` columns are an orthonormal basis of `Ker(Z2)`.
     pub(crate) null: DMatrix<f64>,
-    scratch: Vec<f64>,
 }
 
 impl SvdWorkspace {
@@ -54,10 +62,9 @@ impl SvdWorkspace {
             betas: [0.0; 3],
             sigma: [0.0; 3],
             rank: 0,
-            right: DMatrix::zeros(n, 3),
+            v: Matrix3::identity(),
             left: Matrix3::identity(),
             null: DMatrix::zeros(n, n),
-            scratch: vec![0.0; n],
         }
     }
 
@@ -65,46 +72,77 @@ impl SvdWorkspace {
         &self.sigma[..self.k]
     }
 
-    /// Decomposes `z2` (3×n, given as `Z`'s rows 3..6).
+    /// The joint-space singular directions `Q [V; 0]` of the nonzero singular values
+    /// (n×rank, orthonormal). Allocates its result: for tools, not for the cycle.
+    pub(crate) fn joint_directions(&self) -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(self.n, self.rank);
+        for i in 0..self.rank {
+            let x = &mut out.as_mut_slice()[i * self.n..(i + 1) * self.n];
+            self.q_times_v_column(i, x);
+        }
+        out
+    }
+
+    /// `x ← Q [V[:, t]; 0]`.
+    #[inline(always)]
+    fn q_times_v_column(&self, t: usize, x: &mut [f64]) {
+        x.fill(0.0);
+        for r in 0..self.k {
+            x[r] = self.v[(r, t)];
+        }
+        apply_q(self.qr.as_slice(), self.n, self.n, self.k, &self.betas, x);
+    }
+
+    /// Decomposes `Z2`, given as `Z`'s rows 3..6.
+    #[inline(always)]
     pub(crate) fn decompose(&mut self, z: &DMatrix<f64>) -> Result<(), KernelError> {
         let (n, k) = (self.n, self.k);
-        for j in 0..n {
-            for r in 0..3 {
-                self.qr[(j, r)] = z[(3 + r, j)];
+        {
+            let zs = z.as_slice();
+            let qs = self.qr.as_mut_slice();
+            for j in 0..n {
+                for r in 0..3 {
+                    qs[r * n + j] = zs[j * 6 + 3 + r];
+                }
             }
         }
         let mut r_diag = [0.0; 3];
-        householder_qr(
-            self.qr.as_mut_slice(),
-            n,
-            n,
-            3,
-            &mut self.betas,
-            &mut r_diag,
-        );
+        let perm = pivoted_householder_qr(self.qr.as_mut_slice(), n, &mut self.betas, &mut r_diag);
 
-        // R (k×3, upper trapezoidal) into a 3×3 with zero rows below k.
-        let mut w = Matrix3::zeros();
-        for row in 0..k {
-            w[(row, row)] = r_diag[row];
-            for col in row + 1..3 {
-                w[(row, col)] = self.qr[(row, col)];
+        // Rᵀ's columns are R's rows (3-vectors, in pivoted task-axis order).
+        let mut rows = [[0.0; 3]; 3];
+        for (j, row) in rows.iter_mut().enumerate().take(k) {
+            row[j] = r_diag[j];
+            for c in j + 1..3 {
+                row[c] = self.qr[(j, c)];
             }
         }
-        let mut v = Matrix3::identity();
-        jacobi_orthogonalize_columns(&mut w, &mut v)?;
+        let mut v = [[0.0; 3]; 3];
+        for (j, col) in v.iter_mut().enumerate() {
+            col[j] = 1.0;
+        }
+        jacobi_orthogonalize_columns(&mut rows, &mut v, k)?;
 
         // Sort by column norm, descending.
-        let norms = [w.column(0).norm(), w.column(1).norm(), w.column(2).norm()];
+        let norm = |c: &[f64; 3]| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        let norms = [norm(&rows[0]), norm(&rows[1]), norm(&rows[2])];
         let mut order = [0usize, 1, 2];
-        order.sort_by(|&a, &b| norms[b].total_cmp(&norms[a]));
-        let (w0, v0) = (w, v);
-        for (dst, &src) in order.iter().enumerate() {
-            w.set_column(dst, &w0.column(src));
-            v.set_column(dst, &v0.column(src));
-            self.sigma[dst] = norms[src];
+        order[..k].sort_by(|&a, &b| norms[b].total_cmp(&norms[a]));
+        self.sigma = [0.0; 3];
+        self.v = Matrix3::zeros();
+        self.left = Matrix3::zeros();
+        for (dst, &src) in order.iter().enumerate().take(k) {
+            let s = norms[src];
+            self.sigma[dst] = s;
+            for r in 0..k {
+                self.v[(r, dst)] = v[src][r];
+            }
+            if s > 0.0 {
+                for c in 0..3 {
+                    self.left[(perm[c], dst)] = rows[src][c] / s;
+                }
+            }
         }
-        self.left = v;
 
         let sigma_max = self.sigma[0];
         self.rank = if sigma_max > 0.0 {
@@ -117,126 +155,157 @@ impl SvdWorkspace {
         };
         let rank = self.rank;
 
-        // Joint-space directions u_i = Q [w_i / σ_i; 0].
-        for i in 0..rank {
-            self.scratch.fill(0.0);
-            for row in 0..k {
-                self.scratch[row] = w[(row, i)] / self.sigma[i];
-            }
-            apply_q(self.qr.as_slice(), n, n, k, &self.betas, &mut self.scratch);
-            self.right.column_mut(i).copy_from_slice(&self.scratch);
+        // Ker(Z2): joint-space directions of the zero singular values, then Q e_j, j ≥ k.
+        let inside = k - rank;
+        for (col, t) in (rank..k).enumerate() {
+            let mut x = core::mem::take(&mut self.null);
+            self.q_times_v_column(t, &mut x.as_mut_slice()[col * n..(col + 1) * n]);
+            self.null = x;
         }
-
-        // Complement of the r directions inside the first k coordinates.
-        let mut small = Matrix3::zeros();
-        for i in 0..rank {
-            for row in 0..k {
-                small[(row, i)] = w[(row, i)] / self.sigma[i];
-            }
-        }
-        let mut small_betas = [0.0; 3];
-        let mut small_diag = [0.0; 3];
-        householder_qr(
-            small.as_mut_slice(),
-            3,
+        trailing_q_columns(
+            self.qr.as_slice(),
+            n,
             k,
-            rank,
-            &mut small_betas,
-            &mut small_diag,
+            &self.betas,
+            &mut self.null.as_mut_slice()[inside * n..(n - rank) * n],
         );
-        let mut col = 0;
-        for t in rank..k {
-            let mut y = [0.0; 3];
-            y[t] = 1.0;
-            apply_q(small.as_slice(), 3, k, rank, &small_betas, &mut y[..k]);
-            self.scratch.fill(0.0);
-            self.scratch[..k].copy_from_slice(&y[..k]);
-            apply_q(self.qr.as_slice(), n, n, k, &self.betas, &mut self.scratch);
-            self.null.column_mut(col).copy_from_slice(&self.scratch);
-            col += 1;
-        }
-        for j in k..n {
-            self.scratch.fill(0.0);
-            self.scratch[j] = 1.0;
-            apply_q(self.qr.as_slice(), n, n, k, &self.betas, &mut self.scratch);
-            self.null.column_mut(col).copy_from_slice(&self.scratch);
-            col += 1;
-        }
-        debug_assert_eq!(col, n - rank);
         Ok(())
     }
 }
 
-/// In-place Householder QR of the `rows×cols` matrix stored column-major in `a` with leading
-/// dimension `ld`. Afterwards `a[j.., j]` holds reflector `j`'s vector `v` (so that
-/// `H_j = I − β_j v vᵀ`), the strict upper triangle holds `R` and `r_diag` its diagonal.
-/// `Q = H_0 H_1 … H_{m−1}` with `m = min(rows, cols)`.
-fn householder_qr(
+/// Householder QR with column pivoting of the n×3 column-major `a`: at step j the remaining
+/// column with the largest norm (rows j..n) moves to position j. Afterwards `a[j.., j]`
+/// holds reflector j's vector `v` (`H_j = I − β_j v vᵀ`), the strict upper triangle holds
+/// `R`, `r_diag` its diagonal; returns the permutation (`perm[c]` is the original column now
+/// at c), so that `A P = Q R` with `Q = H_0 H_1 …`.
+#[inline(always)]
+fn pivoted_householder_qr(
     a: &mut [f64],
-    ld: usize,
-    rows: usize,
-    cols: usize,
-    betas: &mut [f64],
-    r_diag: &mut [f64],
-) {
-    let m = rows.min(cols);
+    n: usize,
+    betas: &mut [f64; 3],
+    r_diag: &mut [f64; 3],
+) -> [usize; 3] {
+    let mut perm = [0usize, 1, 2];
+    let m = n.min(3);
     for j in 0..m {
-        let col = j * ld;
-        let x0 = a[col + j];
-        let tail: f64 = (j + 1..rows).map(|r| a[col + r] * a[col + r]).sum();
-        let norm = (x0 * x0 + tail).sqrt();
+        let tail_norm =
+            |a: &[f64], c: usize| a[c * n + j..c * n + n].iter().map(|x| x * x).sum::<f64>();
+        let mut best = j;
+        let mut best_norm = tail_norm(a, j);
+        for c in j + 1..3 {
+            let norm = tail_norm(a, c);
+            if norm > best_norm {
+                best = c;
+                best_norm = norm;
+            }
+        }
+        if best != j {
+            for r in 0..n {
+                a.swap(j * n + r, best * n + r);
+            }
+            perm.swap(j, best);
+        }
+        let (left, right) = a.split_at_mut((j + 1) * n);
+        let v = &mut left[j * n + j..j * n + n];
+        let x0 = v[0];
+        let norm = best_norm.sqrt();
         if norm == 0.0 {
             betas[j] = 0.0;
             r_diag[j] = 0.0;
             continue;
         }
         let alpha = if x0 >= 0.0 { -norm } else { norm };
-        let v0 = x0 - alpha;
-        let vtv = v0 * v0 + tail;
-        let beta = 2.0 / vtv;
-        a[col + j] = v0;
-        for c in j + 1..cols {
-            let cc = c * ld;
-            let s: f64 = (j..rows).map(|r| a[col + r] * a[cc + r]).sum();
+        v[0] = x0 - alpha;
+        let beta = 2.0 / (v[0] * v[0] + (best_norm - x0 * x0));
+        for c in 0..2 - j {
+            let col = &mut right[c * n + j..c * n + n];
+            let s: f64 = v.iter().zip(col.iter()).map(|(a, b)| a * b).sum();
             let f = beta * s;
-            for r in j..rows {
-                a[cc + r] -= f * a[col + r];
+            for (x, vi) in col.iter_mut().zip(v.iter()) {
+                *x -= f * vi;
             }
         }
         betas[j] = beta;
         r_diag[j] = alpha;
     }
+    perm
 }
 
-/// `x ← Q x` for the `m` reflectors stored by [`householder_qr`] (`x` has `rows` entries).
+/// `x ← Q x` for the `m` reflectors stored by [`pivoted_householder_qr`] (`x` has `rows`
+/// entries).
+#[inline(always)]
 fn apply_q(a: &[f64], ld: usize, rows: usize, m: usize, betas: &[f64], x: &mut [f64]) {
     for j in (0..m).rev() {
         if betas[j] == 0.0 {
             continue;
         }
-        let col = j * ld;
-        let s: f64 = (j..rows).map(|r| a[col + r] * x[r]).sum();
+        let v = &a[j * ld + j..j * ld + rows];
+        let xs = &mut x[j..rows];
+        let s: f64 = v.iter().zip(xs.iter()).map(|(a, b)| a * b).sum();
         let f = betas[j] * s;
-        for r in j..rows {
-            x[r] -= f * a[col + r];
+        for (xi, vi) in xs.iter_mut().zip(v) {
+            *xi -= f * vi;
         }
     }
 }
 
-/// One-sided Jacobi: rotates the columns of `w` (and identically of `v`) until they are
-/// mutually orthogonal to working precision.
+/// `Q e_j` for `j = k..n`, written as consecutive columns of `block` ((n − k) × n values):
+/// the identity columns with every reflector applied, last first, one reflector at a time
+/// over the whole block.
+#[inline(always)]
+fn trailing_q_columns(qr: &[f64], n: usize, k: usize, betas: &[f64; 3], block: &mut [f64]) {
+    block.fill(0.0);
+    for (c, col) in block.chunks_exact_mut(n).enumerate() {
+        col[k + c] = 1.0;
+    }
+    for r in (0..k).rev() {
+        let beta = betas[r];
+        if beta == 0.0 {
+            continue;
+        }
+        let v = &qr[r * n + r..r * n + n];
+        for col in block.chunks_exact_mut(n) {
+            let x = &mut col[r..];
+            let s: f64 = v.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+            let f = beta * s;
+            for (xi, vi) in x.iter_mut().zip(v) {
+                *xi -= f * vi;
+            }
+        }
+    }
+}
+
+/// One-sided Jacobi: rotates the first `k` columns of `w` (3-vectors) and identically those
+/// of `v` until they are mutually orthogonal to working precision.
+#[inline(always)]
 fn jacobi_orthogonalize_columns(
-    w: &mut Matrix3<f64>,
-    v: &mut Matrix3<f64>,
+    w: &mut [[f64; 3]; 3],
+    v: &mut [[f64; 3]; 3],
+    k: usize,
 ) -> Result<(), KernelError> {
     const PAIRS: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+    let pairs = match k {
+        3 => &PAIRS[..],
+        2 => &PAIRS[..1],
+        _ => return Ok(()),
+    };
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let rotate = |m: &mut [[f64; 3]; 3], p: usize, q: usize, c: f64, s: f64| {
+        for r in 0..3 {
+            let (xp, xq) = (m[p][r], m[q][r]);
+            m[p][r] = c * xp - s * xq;
+            m[q][r] = s * xp + c * xq;
+        }
+    };
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
-        for (p, q) in PAIRS {
-            let alpha = w.column(p).norm_squared();
-            let beta = w.column(q).norm_squared();
-            let gamma = w.column(p).dot(&w.column(q));
-            if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
+        for &(p, q) in pairs {
+            let alpha = dot(&w[p], &w[p]);
+            let beta = dot(&w[q], &w[q]);
+            let gamma = dot(&w[p], &w[q]);
+            // γ² ≤ tol² αβ: the same test as |γ| ≤ tol √(αβ) without a square root on the
+            // (latency-bound) critical path.
+            if gamma * gamma <= ORTHOGONALITY * ORTHOGONALITY * alpha * beta {
                 continue;
             }
             rotated = true;
@@ -244,13 +313,8 @@ fn jacobi_orthogonalize_columns(
             let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
             let c = 1.0 / (1.0 + t * t).sqrt();
             let s = c * t;
-            for m in [&mut *w, &mut *v] {
-                for r in 0..3 {
-                    let (xp, xq) = (m[(r, p)], m[(r, q)]);
-                    m[(r, p)] = c * xp - s * xq;
-                    m[(r, q)] = s * xp + c * xq;
-                }
-            }
+            rotate(w, p, q, c, s);
+            rotate(v, p, q, c, s);
         }
         if !rotated {
             return Ok(());

@@ -12,55 +12,21 @@
 
 use nalgebra::Vector3;
 
+use crate::kinematics::RateSums;
 use crate::workspace::Workspace;
 
-/// `ω_b = Z2 q̇`, `h_w,b = −K q̇` and `τ_w,b`; forward kinematics, `A`, `B` and `Z` are current.
-pub(crate) fn wheel_terms_unchecked(ws: &mut Workspace, qd: &[f64], qdd: &[f64]) {
-    let n = ws.n;
+/// `ω_b = Z2 q̇`, `h_w,b = −K q̇` and `τ_w,b` from the rate sums of
+/// [`crate::kinematics::forward_pass_with_rates`]; `Z`, `K` and the system centre of mass are
+/// current.
+#[inline(always)]
+pub(crate) fn wheel_terms_unchecked(ws: &mut Workspace, qd: &[f64], sums: &RateSums) {
     let mut omega = Vector3::zeros();
     let mut momentum = Vector3::zeros();
-    for (j, &rate) in qd.iter().enumerate().take(n) {
+    for (j, &rate) in qd.iter().enumerate().take(ws.n) {
         omega += ws.z.fixed_view::<3, 1>(3, j) * rate;
         momentum -= ws.k.fixed_view::<3, 1>(0, j) * rate;
     }
     ws.omega_b = omega;
     ws.wheel_momentum_b = momentum;
-
-    ws.body_w[0] = Vector3::zeros();
-    ws.body_wd[0] = Vector3::zeros();
-    ws.origin_v[0] = Vector3::zeros();
-    ws.origin_a[0] = Vector3::zeros();
-    let mut angular_rate = Vector3::zeros(); // Σ Iω̇ + ω×Iω + m c×c̈
-    let mut linear_accel = Vector3::zeros(); // Σ m c̈
-    for i in 1..=n {
-        let j = i - 1;
-        let p = ws.parent[i];
-        let (wp, wdp) = (ws.body_w[p], ws.body_wd[p]);
-        let d = ws.pos_b[i] - ws.pos_b[p];
-        let a = ws.axis_b[j];
-        let mut ov = ws.origin_v[p] + wp.cross(&d);
-        let mut oa = ws.origin_a[p] + wdp.cross(&d) + wp.cross(&wp.cross(&d));
-        let (w, wd);
-        if ws.rotational[j] {
-            w = wp + a * qd[j];
-            wd = wdp + wp.cross(&a) * qd[j] + a * qdd[j];
-        } else {
-            w = wp;
-            wd = wdp;
-            ov += a * qd[j];
-            oa += wp.cross(&a) * (2.0 * qd[j]) + a * qdd[j];
-        }
-        ws.body_w[i] = w;
-        ws.body_wd[i] = wd;
-        ws.origin_v[i] = ov;
-        ws.origin_a[i] = oa;
-
-        let r = ws.com_b[i] - ws.pos_b[i];
-        let com_acc = oa + wd.cross(&r) + w.cross(&w.cross(&r));
-        let inertia = ws.inertia_b[i];
-        let m = ws.mass[i];
-        angular_rate += inertia * wd + w.cross(&(inertia * w)) + ws.com_b[i].cross(&com_acc) * m;
-        linear_accel += com_acc * m;
-    }
-    ws.wheel_torque_b = -(angular_rate - ws.system_com_b.cross(&linear_accel));
+    ws.wheel_torque_b = -(sums.angular - ws.system_com_b.cross(&sums.linear));
 }

@@ -7,6 +7,41 @@ use crate::error::KernelError;
 use crate::spatial::{Placement, SpatialInertia, Twist, Wrench};
 use crate::svd::SvdWorkspace;
 
+/// Per-joint constants of the forward-kinematics pass. With `R_o` the origin rotation and `a`
+/// the unit axis, Rodrigues' formula gives the moved body's rotation in its parent as
+/// `R_o Rot(a, q) = cos q · (R_o − (R_o a) aᵀ) + sin q · R_o [a]× + (R_o a) aᵀ`: three
+/// precomputed matrices and one sin/cos per joint and cycle.
+#[derive(Debug, Clone)]
+pub(crate) struct JointConstants {
+    pub(crate) origin_pos: Vector3<f64>,
+    /// `R_o a`: the axis in the parent body's frame.
+    pub(crate) axis_parent: Vector3<f64>,
+    pub(crate) origin_rot: Matrix3<f64>,
+    /// `R_o − (R_o a) aᵀ`
+    pub(crate) cos_term: Matrix3<f64>,
+    /// `R_o [a]×`
+    pub(crate) sin_term: Matrix3<f64>,
+    /// `(R_o a) aᵀ`
+    pub(crate) const_term: Matrix3<f64>,
+}
+
+impl JointConstants {
+    pub(crate) fn new(joint: &edm_model::Joint) -> JointConstants {
+        let r = *joint.origin.rotation.to_rotation_matrix().matrix();
+        let a = joint.axis.into_inner();
+        let ra = r * a;
+        let const_term = ra * a.transpose();
+        JointConstants {
+            origin_pos: joint.origin.translation.vector,
+            axis_parent: ra,
+            origin_rot: r,
+            cos_term: r - const_term,
+            sin_term: r * edm_model::geometry::skew(&a),
+            const_term,
+        }
+    }
+}
+
 /// Buffers and results of the kernel for one model. Create it once with [`Workspace::new`];
 /// no kernel function allocates afterwards. Results are valid after the function that
 /// computes them ([`crate::evaluate`], [`crate::crba::mass_matrix`], …) returned `Ok`.
@@ -14,8 +49,7 @@ use crate::svd::SvdWorkspace;
 pub struct Workspace {
     pub(crate) n: usize,
     // ---- constants derived from the model (per joint j, per body i) ----
-    pub(crate) origin_rot: Vec<Matrix3<f64>>,
-    pub(crate) origin_pos: Vec<Vector3<f64>>,
+    pub(crate) joint_consts: Vec<JointConstants>,
     pub(crate) axis_local: Vec<Vector3<f64>>,
     pub(crate) rotational: Vec<bool>,
     /// parent body of body i (body 0 points at itself)
@@ -33,13 +67,10 @@ pub struct Workspace {
     pub(crate) axis_b: Vec<Vector3<f64>>,
     /// joint j motion (unit rate) as a twist at the spacecraft origin, spacecraft axes
     pub(crate) joint_twist_b: Vec<Twist>,
-    /// body i centre of mass in the spacecraft frame (m)
-    pub(crate) com_b: Vec<Vector3<f64>>,
-    /// body i inertia about its centre of mass, spacecraft axes (kg·m²)
-    pub(crate) inertia_b: Vec<Matrix3<f64>>,
     /// joint j: the moved body's frame in its parent body's frame
     pub(crate) joint_placement: Vec<Placement>,
-    // ---- composite bodies (subtree of body i), about the spacecraft origin ----
+    // ---- each body's inertia after forward kinematics, then (after the momentum pass) the
+    // composite of its subtree; about the spacecraft origin, spacecraft axes ----
     pub(crate) composite: Vec<SpatialInertia>,
     // ---- per-cycle results ----
     pub(crate) a: Matrix6<f64>,
@@ -56,7 +87,6 @@ pub struct Workspace {
     // ---- scratch for the rate passes ----
     pub(crate) body_w: Vec<Vector3<f64>>,
     pub(crate) body_wd: Vec<Vector3<f64>>,
-    pub(crate) origin_v: Vec<Vector3<f64>>,
     pub(crate) origin_a: Vec<Vector3<f64>>,
     pub(crate) twists: Vec<Twist>,
     pub(crate) accels: Vec<Twist>,
@@ -88,11 +118,7 @@ impl Workspace {
             .collect();
         Workspace {
             n,
-            origin_rot: joints
-                .iter()
-                .map(|j| *j.origin.rotation.to_rotation_matrix().matrix())
-                .collect(),
-            origin_pos: joints.iter().map(|j| j.origin.translation.vector).collect(),
+            joint_consts: joints.iter().map(JointConstants::new).collect(),
             axis_local: joints.iter().map(|j| j.axis.into_inner()).collect(),
             rotational: joints.iter().map(|j| j.kind.is_rotational()).collect(),
             parent,
@@ -104,8 +130,6 @@ impl Workspace {
             pos_b: vec![Vector3::zeros(); nb],
             axis_b: vec![Vector3::zeros(); n],
             joint_twist_b: vec![Twist::ZERO; n],
-            com_b: vec![Vector3::zeros(); nb],
-            inertia_b: vec![Matrix3::zeros(); nb],
             joint_placement: vec![Placement::IDENTITY; n],
             composite: vec![
                 SpatialInertia {
@@ -127,7 +151,6 @@ impl Workspace {
             wheel_torque_b: Vector3::zeros(),
             body_w: vec![Vector3::zeros(); nb],
             body_wd: vec![Vector3::zeros(); nb],
-            origin_v: vec![Vector3::zeros(); nb],
             origin_a: vec![Vector3::zeros(); nb],
             twists: vec![Twist::ZERO; nb],
             accels: vec![Twist::ZERO; nb],
@@ -202,9 +225,10 @@ impl Workspace {
         self.svd.null.columns(0, self.nullity())
     }
     /// Joint-space directions of the singular values (n×rank, orthonormal): the first is the
-    /// joint motion that disturbs the attitude most.
-    pub fn disturbance_directions(&self) -> DMatrixView<'_, f64> {
-        self.svd.right.columns(0, self.svd.rank)
+    /// joint motion that disturbs the attitude most. Computed on demand and allocated (they
+    /// are not part of the per-cycle evaluation).
+    pub fn disturbance_directions(&self) -> DMatrix<f64> {
+        self.svd.joint_directions()
     }
     /// Attitude-space directions (3×3, orthonormal columns, body axes) matching the singular values.
     pub fn attitude_directions_b(&self) -> &Matrix3<f64> {

@@ -181,7 +181,7 @@ fn singular_values_and_null_space_agree_with_a_general_svd() {
             );
 
             // Joint-space directions: Z2 uᵢ = σᵢ vᵢ with the attitude directions vᵢ.
-            let u = ws.disturbance_directions().into_owned();
+            let u = ws.disturbance_directions();
             for i in 0..ws.rank() {
                 let lhs = &z2 * u.column(i);
                 let rhs = ws.attitude_directions_b().column(i) * got[i];
