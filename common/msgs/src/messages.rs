@@ -400,6 +400,78 @@ impl WheelTelemetry {
     };
 }
 
+/// Bytes of a fixed-size name (UTF-8, zero padded).
+pub const NAME_BYTES: usize = 64;
+
+/// A name in a fixed byte array: UTF-8, zero padded, truncated at a character boundary if
+/// longer than [`NAME_BYTES`].
+pub fn encode_name(name: &str) -> [u8; NAME_BYTES] {
+    let mut out = [0u8; NAME_BYTES];
+    let mut end = name.len().min(NAME_BYTES);
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    out[..end].copy_from_slice(&name.as_bytes()[..end]);
+    out
+}
+
+/// The name in a fixed byte array, up to the first zero; invalid UTF-8 is replaced.
+pub fn decode_name(bytes: &[u8; NAME_BYTES]) -> String {
+    let end = bytes.iter().position(|&b| b == 0).unwrap_or(NAME_BYTES);
+    String::from_utf8_lossy(&bytes[..end]).into_owned()
+}
+
+/// A request for the model a service computes with.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::ModelInfoRequest::v1")]
+pub struct ModelInfoRequest {
+    pub reserved: u64,
+}
+
+/// The model a service computes with: joints in `q` order and the limits it enforces.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::ModelInfoResponse::v1")]
+pub struct ModelInfoResponse {
+    /// Configured loop period (ns); 0 in on-command mode.
+    pub period_ns: u64,
+    pub pid: u32,
+    pub dof: u32,
+    pub wheel_count: u32,
+    pub reserved: u32,
+    pub model_name: [u8; NAME_BYTES],
+    pub joint_names: [[u8; NAME_BYTES]; J],
+    /// Enforced limits (rad or m, per s, per s²); infinite where unlimited.
+    pub position_min: [f64; J],
+    pub position_max: [f64; J],
+    pub velocity_max: [f64; J],
+    pub acceleration_max: [f64; J],
+}
+
+impl ModelInfoResponse {
+    pub const ZERO: ModelInfoResponse = ModelInfoResponse {
+        period_ns: 0,
+        pid: 0,
+        dof: 0,
+        wheel_count: 0,
+        reserved: 0,
+        model_name: [0; NAME_BYTES],
+        joint_names: [[0; NAME_BYTES]; J],
+        position_min: [0.0; J],
+        position_max: [0.0; J],
+        velocity_max: [0.0; J],
+        acceleration_max: [0.0; J],
+    };
+    /// The joint names in `q` order.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joint_names[..live(self.dof, J)]
+            .iter()
+            .map(decode_name)
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -489,6 +561,19 @@ mod tests {
         h.rejected_by_reason[2] = 5;
         h.rejected_by_reason[6] = 1;
         assert_eq!(through_bytes(&h).rejected(), 6);
+    }
+
+    #[test]
+    fn names_round_trip_and_truncate_on_character_boundaries() {
+        assert_eq!(decode_name(&encode_name("joint1")), "joint1");
+        let long = "é".repeat(40); // 80 bytes
+        let back = decode_name(&encode_name(&long));
+        assert_eq!(back, "é".repeat(32));
+        let mut info = ModelInfoResponse::ZERO;
+        info.dof = 2;
+        info.joint_names[0] = encode_name("a");
+        info.joint_names[1] = encode_name("b");
+        assert_eq!(through_bytes(&info).joint_names(), ["a", "b"]);
     }
 
     #[test]

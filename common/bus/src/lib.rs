@@ -1,0 +1,228 @@
+//! The pipeline's typed ports.
+//!
+//! Every stream's payload type implements [`Message`]: it knows its [`Topic`] and the
+//! stream's quality of service, so every process opens a stream with the same settings
+//! (iceoryx2 refuses mismatched ends) and nobody can publish a type on the wrong topic.
+//! [`Bus`] opens ports under one namespace prefix.
+
+use core::fmt::Debug;
+use core::time::Duration;
+
+use edm_ipc::{
+    IpcNode, RpcClient, RpcCreateError, RpcServer, RpcSettings, StreamCreateError, StreamPublisher,
+    StreamSettings, StreamSubscriber, ZeroCopySend,
+};
+use edm_msgs::{
+    DisturbanceReport, Event, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
+    SaturationWarning, SimState, Topic, Topics, TopicsError, WheelCommand, WheelTelemetry,
+};
+
+/// A payload that travels on one stream of the topic table.
+pub trait Message: Debug + Copy + ZeroCopySend + 'static {
+    const TOPIC: Topic;
+    /// Quality of service; every end of the stream uses exactly this.
+    fn stream_settings() -> StreamSettings;
+}
+
+const LATEST: StreamSettings = StreamSettings::latest_value();
+
+macro_rules! message {
+    ($t:ty, $topic:expr, $settings:expr, $why:literal) => {
+        #[doc = $why]
+        impl Message for $t {
+            const TOPIC: Topic = $topic;
+            fn stream_settings() -> StreamSettings {
+                $settings
+            }
+        }
+    };
+}
+
+message!(
+    JointCommand,
+    Topic::JointCommand,
+    LATEST.with_buffer(32),
+    "Commands: 32 queued, so a 10 kHz consumer validates every one (sequence checks) even \
+     when several arrive between two of its cycles."
+);
+message!(
+    DisturbanceReport,
+    Topic::DisturbanceReport,
+    LATEST.with_buffer(4),
+    "Reports (≈9 KiB each): latest value wins, 4 queued for monitors that read in bursts."
+);
+message!(
+    WheelCommand,
+    Topic::WheelCommand,
+    LATEST.with_buffer(4),
+    "Wheel commands: latest value wins."
+);
+message!(
+    SaturationWarning,
+    Topic::SaturationWarning,
+    StreamSettings {
+        history: 8,
+        ..LATEST.with_buffer(64)
+    },
+    "Warnings: none may be lost between a monitor's reads; a late monitor sees the last 8."
+);
+message!(
+    Event,
+    Topic::Event,
+    StreamSettings {
+        history: 16,
+        ..LATEST.with_buffer(64)
+    },
+    "Events: none may be lost between a monitor's reads; a late monitor sees the last 16."
+);
+message!(Health, Topic::Health, LATEST, "Health: latest value wins.");
+message!(
+    SimState,
+    Topic::SimState,
+    LATEST.with_buffer(4),
+    "Simulator state: latest value wins."
+);
+message!(
+    WheelTelemetry,
+    Topic::WheelTelemetry,
+    LATEST.with_buffer(4),
+    "Wheel telemetry: latest value wins."
+);
+
+/// Errors opening a port.
+#[derive(Debug, thiserror::Error)]
+pub enum BusError {
+    #[error(transparent)]
+    Prefix(#[from] TopicsError),
+    #[error("opening {topic}: {source}")]
+    Stream {
+        topic: String,
+        #[source]
+        source: StreamCreateError,
+    },
+    #[error("opening {topic}: {source}")]
+    Rpc {
+        topic: String,
+        #[source]
+        source: RpcCreateError,
+    },
+}
+
+/// Ports of one pipeline (one namespace prefix) on one node.
+#[derive(Debug)]
+pub struct Bus<'n> {
+    node: &'n IpcNode,
+    topics: Topics,
+}
+
+impl<'n> Bus<'n> {
+    /// Ports under `prefix` (validated: see [`Topics::new`]).
+    pub fn new(node: &'n IpcNode, prefix: &str) -> Result<Bus<'n>, BusError> {
+        Ok(Bus {
+            node,
+            topics: Topics::new(prefix)?,
+        })
+    }
+
+    pub fn topics(&self) -> &Topics {
+        &self.topics
+    }
+
+    pub fn node(&self) -> &IpcNode {
+        self.node
+    }
+
+    /// A publisher of `T` on its topic.
+    pub fn publisher<T: Message>(&self) -> Result<StreamPublisher<T>, BusError> {
+        let name = self.topics.name(T::TOPIC);
+        StreamPublisher::create(self.node, &name, &T::stream_settings()).map_err(|source| {
+            BusError::Stream {
+                topic: name,
+                source,
+            }
+        })
+    }
+
+    /// A subscriber of `T` on its topic.
+    pub fn subscriber<T: Message>(&self) -> Result<StreamSubscriber<T>, BusError> {
+        let name = self.topics.name(T::TOPIC);
+        StreamSubscriber::create(self.node, &name, &T::stream_settings()).map_err(|source| {
+            BusError::Stream {
+                topic: name,
+                source,
+            }
+        })
+    }
+
+    /// The model-information server (one per disturbance service).
+    pub fn model_info_server(
+        &self,
+    ) -> Result<RpcServer<ModelInfoRequest, ModelInfoResponse>, BusError> {
+        self.rpc_server(Topic::ModelInfo)
+    }
+
+    /// A model-information client.
+    pub fn model_info_client(
+        &self,
+    ) -> Result<RpcClient<ModelInfoRequest, ModelInfoResponse>, BusError> {
+        self.rpc_client(Topic::ModelInfo)
+    }
+
+    /// A request-response server on `topic` (for the planner's own request types).
+    pub fn rpc_server<Req, Resp>(&self, topic: Topic) -> Result<RpcServer<Req, Resp>, BusError>
+    where
+        Req: Debug + ZeroCopySend + 'static,
+        Resp: Debug + ZeroCopySend + 'static,
+    {
+        let name = self.topics.name(topic);
+        RpcServer::create(self.node, &name, &RpcSettings::default()).map_err(|source| {
+            BusError::Rpc {
+                topic: name,
+                source,
+            }
+        })
+    }
+
+    /// A request-response client on `topic`.
+    pub fn rpc_client<Req, Resp>(&self, topic: Topic) -> Result<RpcClient<Req, Resp>, BusError>
+    where
+        Req: Debug + ZeroCopySend + 'static,
+        Resp: Debug + ZeroCopySend + 'static,
+    {
+        let name = self.topics.name(topic);
+        RpcClient::create(self.node, &name, &RpcSettings::default()).map_err(|source| {
+            BusError::Rpc {
+                topic: name,
+                source,
+            }
+        })
+    }
+}
+
+/// How long a query client waits for a server by default.
+pub const DEFAULT_QUERY_TIMEOUT: Duration = Duration::from_secs(2);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use edm_ipc::testing::TestDomain;
+
+    #[test]
+    fn a_message_published_on_the_bus_arrives_on_its_topic() {
+        let domain = TestDomain::new().unwrap();
+        let node = IpcNode::create("bus-test", domain.settings()).unwrap();
+        let bus = Bus::new(&node, "t1").unwrap();
+        let sub = bus.subscriber::<JointCommand>().unwrap();
+        let publisher = bus.publisher::<JointCommand>().unwrap();
+        let cmd = JointCommand::new(7, 11, &[0.5, -0.5], &[0.0; 2], &[0.0; 2]).unwrap();
+        publisher.publish(cmd).unwrap();
+        assert_eq!(sub.poll_latest().unwrap(), Some(cmd));
+        // Another prefix is another pipeline.
+        let other = Bus::new(&node, "t2")
+            .unwrap()
+            .subscriber::<JointCommand>()
+            .unwrap();
+        assert_eq!(other.poll_latest().unwrap(), None);
+        assert!(Bus::new(&node, "bad prefix").is_err());
+    }
+}
