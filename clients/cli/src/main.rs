@@ -1,10 +1,15 @@
 //! `edm`: the command-line client of the Enhanced Disturbance Map tools.
 
 mod bench_cmd;
+mod command_cmd;
+mod ipc_args;
 mod map_cmd;
 mod model_cmd;
+mod monitor_cmd;
 mod plan_cmd;
+mod render;
 mod sim_cmd;
+mod status_cmd;
 mod values;
 mod z2_cmd;
 
@@ -40,6 +45,13 @@ enum Command {
     Map(map_cmd::MapArgs),
     /// Plan a joint trajectory (straight, hot-spot, relocate, zero-disturbance) with metrics.
     Plan(plan_cmd::PlanArgs),
+    /// Stream joint commands into a running pipeline at a fixed rate.
+    #[command(name = "command")]
+    Stream(command_cmd::CommandArgs),
+    /// Show a running pipeline's reports, wheel commands, warnings, events and health.
+    Monitor(monitor_cmd::MonitorArgs),
+    /// A health snapshot of a running pipeline and the processes found.
+    Status(status_cmd::StatusArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -59,6 +71,9 @@ fn main() -> std::process::ExitCode {
         Command::Sim(a) => sim_cmd::run(a),
         Command::Map(a) => map_cmd::run(a),
         Command::Plan(a) => plan_cmd::run(a),
+        Command::Stream(a) => command_cmd::run(a),
+        Command::Monitor(a) => monitor_cmd::run(a),
+        Command::Status(a) => status_cmd::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -173,6 +173,26 @@ fn collect(
     Ok(())
 }
 
+/// Removes iceoryx2's persistent node counter (`*.global_mgmt` in /dev/shm) when no node of
+/// the domain is left, so that the last process of a domain leaves no shared memory behind.
+/// Call it after the process dropped its own node. Returns true if it removed the counter.
+///
+/// iceoryx2 keeps the counter on purpose (it numbers nodes across process lifetimes) and
+/// documents its removal as safe only when no process uses the domain; the check and the
+/// removal are not atomic, so a node created in between would start counting from zero
+/// again — harmless for uniqueness here, since node ids also carry the process id and time.
+pub fn release_domain_if_unused(
+    settings: &IpcSettings,
+) -> Result<bool, crate::node::NodeListError> {
+    if !crate::node::list_nodes(settings)?.is_empty() {
+        return Ok(false);
+    }
+    // SAFETY: no node of this domain exists (checked just above); see the race note above.
+    let removed =
+        unsafe { iceoryx2::testing::remove_global_mgmt_segment::<crate::Ipc>(settings.config()) };
+    Ok(removed.unwrap_or(false))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -75,7 +75,9 @@ pub mod waitset;
 /// The iceoryx2 service variant used everywhere: inter-process, single-threaded ports.
 pub type Ipc = iceoryx2::service::ipc::Service;
 
-pub use cleanup::{CleanupError, IpcFiles, list_ipc_files, remove_ipc_files};
+pub use cleanup::{
+    CleanupError, IpcFiles, list_ipc_files, release_domain_if_unused, remove_ipc_files,
+};
 pub use clock::{SleepError, now_ns, sleep_until_ns};
 pub use node::{
     DeadNodeCleanup, IpcNode, NodeError, NodeInfo, NodeListError, NodeLiveness, cleanup_dead_nodes,

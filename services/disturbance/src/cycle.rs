@@ -1,0 +1,389 @@
+//! One cycle of the disturbance service, free of IPC: offer it the commands and telemetry
+//! that arrived, step it, read its outputs. Everything is preallocated; nothing here
+//! allocates, locks or prints (proven by `tests/no_allocation.rs`).
+
+use edm_dynamics::{JointState, Workspace, evaluate};
+use edm_model::Model;
+use edm_msgs::codes::REJECTION_REASONS;
+use edm_msgs::{
+    CommandRejection, DisturbanceReport, EventCode, Health, JointCommand, LimitKind, MAX_JOINTS,
+    ModelInfoResponse, OutputMode, SaturationWarning, Severity, WheelCommand, WheelTelemetry,
+    encode_name,
+};
+use edm_wheels::{SaturationKind, Transition};
+use nalgebra::Vector3;
+
+use crate::config::ServiceConfig;
+use crate::events::{EventQueue, Occurrence};
+use crate::validation::{CommandValidator, JointBounds};
+use crate::wheels::WheelState;
+
+/// Saturation warnings buffered per cycle (every wheel × kind can change at most once).
+pub const WARNING_CAPACITY: usize = edm_msgs::MAX_WHEELS * 4;
+
+/// What a step produced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StepOutcome {
+    /// A new command was computed: the report is fresh.
+    pub report_fresh: bool,
+    pub mode: OutputMode,
+}
+
+/// The state of the service between cycles.
+#[derive(Debug)]
+pub struct DisturbanceCycle {
+    model: Model,
+    ws: Workspace,
+    validator: CommandValidator,
+    wheels: WheelState,
+    events: EventQueue,
+    stale_timeout_ns: u64,
+    started_ns: u64,
+    /// The newest accepted command not yet computed.
+    pending: Option<JointCommand>,
+    last_accept_ns: Option<u64>,
+    last_step_ns: Option<u64>,
+    stale: bool,
+    last_compute_ok: bool,
+    /// `τ_w,b` of the last computed command (N·m).
+    feedforward_b: Vector3<f64>,
+    report: DisturbanceReport,
+    wheel_command: WheelCommand,
+    warnings: [SaturationWarning; WARNING_CAPACITY],
+    warning_count: usize,
+    health: Health,
+}
+
+fn kind_code(kind: SaturationKind) -> LimitKind {
+    match kind {
+        SaturationKind::Torque => LimitKind::Torque,
+        SaturationKind::Momentum => LimitKind::Momentum,
+        SaturationKind::Speed => LimitKind::Speed,
+        SaturationKind::Power => LimitKind::Power,
+    }
+}
+
+fn severity_code(s: edm_wheels::Severity) -> Severity {
+    match s {
+        edm_wheels::Severity::Nominal => Severity::Info,
+        edm_wheels::Severity::Caution => Severity::Caution,
+        edm_wheels::Severity::Warning => Severity::Warning,
+        edm_wheels::Severity::Saturated => Severity::Saturated,
+    }
+}
+
+impl DisturbanceCycle {
+    /// Builds the cycle for a model and a validated configuration; `now_ns` is the start.
+    pub fn new(
+        model: Model,
+        config: &ServiceConfig,
+        now_ns: u64,
+    ) -> Result<DisturbanceCycle, CycleError> {
+        if model.dof() > MAX_JOINTS {
+            return Err(CycleError::TooManyJoints(model.dof()));
+        }
+        let ws = Workspace::new(&model);
+        let bounds = JointBounds::new(&model, &config.limits);
+        let mut health = Health::ZERO;
+        health.pid = std::process::id();
+        health.period_ns = match config.loop_settings.mode {
+            crate::config::LoopMode::Timer => config.loop_settings.period_ns,
+            _ => 0,
+        };
+        health.output_mode = OutputMode::SafeZero.code();
+        let mut wheel_command = WheelCommand::ZERO;
+        wheel_command.wheel_count = config.wheels.len() as u32;
+        wheel_command.output_mode = OutputMode::SafeZero.code();
+        Ok(DisturbanceCycle {
+            ws,
+            validator: CommandValidator::new(bounds),
+            wheels: WheelState::new(
+                config.wheels.clone(),
+                &config.initial_momentum_nms,
+                &config.saturation,
+            ),
+            events: EventQueue::new(config.loop_settings.event_min_interval_ns),
+            stale_timeout_ns: config.loop_settings.stale_timeout_ns,
+            started_ns: now_ns,
+            pending: None,
+            last_accept_ns: None,
+            last_step_ns: None,
+            stale: false,
+            last_compute_ok: true,
+            feedforward_b: Vector3::zeros(),
+            report: DisturbanceReport::ZERO,
+            wheel_command,
+            warnings: [SaturationWarning::ZERO; WARNING_CAPACITY],
+            warning_count: 0,
+            health,
+            model,
+        })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Validates a command that arrived; the newest accepted one is computed at the next step.
+    pub fn offer_command(&mut self, cmd: &JointCommand, now_ns: u64) {
+        match self.validator.check(cmd) {
+            Ok(()) => {
+                self.pending = Some(*cmd);
+                self.last_accept_ns = Some(now_ns);
+                self.health.commands_accepted += 1;
+            }
+            Err(reason) => {
+                self.health.rejected_by_reason[reason.code() as usize] += 1;
+                self.events.push_rate_limited(
+                    now_ns,
+                    Occurrence::new(EventCode::CommandRejected, Severity::Warning)
+                        .detail(reason.code())
+                        .sequence(cmd.sequence),
+                );
+            }
+        }
+    }
+
+    /// Measured wheel state: the momentum estimates follow it.
+    pub fn offer_telemetry(&mut self, telemetry: &WheelTelemetry) {
+        self.wheels.follow(telemetry);
+    }
+
+    /// Runs one cycle at `now_ns`: integrates the wheel estimate, computes the newest
+    /// accepted command (or the safe output when commands are stale) and fills the outputs.
+    pub fn step(&mut self, now_ns: u64) -> StepOutcome {
+        self.warning_count = 0;
+        if let Some(last) = self.last_step_ns {
+            self.wheels
+                .integrate(now_ns.saturating_sub(last) as f64 * 1e-9);
+        }
+        self.last_step_ns = Some(now_ns);
+        self.health.cycles += 1;
+
+        let since = self.last_accept_ns.unwrap_or(self.started_ns);
+        let stale_now = now_ns.saturating_sub(since) > self.stale_timeout_ns;
+        if stale_now && !self.stale {
+            self.stale = true;
+            self.health.stale_events += 1;
+            // A new commander may start its sequence again.
+            self.validator.reset_sequence();
+            self.events.push(
+                now_ns,
+                Occurrence::new(EventCode::CommandsStale, Severity::Warning)
+                    .sequence(self.report.command_sequence)
+                    .value(now_ns.saturating_sub(since) as f64 * 1e-9),
+            );
+        }
+
+        let mut report_fresh = false;
+        if let Some(cmd) = self.pending.take() {
+            if self.stale {
+                self.stale = false;
+                self.events.push(
+                    now_ns,
+                    Occurrence::new(EventCode::CommandsResumed, Severity::Info)
+                        .sequence(cmd.sequence),
+                );
+            }
+            report_fresh = self.compute(&cmd, now_ns);
+        }
+        // The feedforward torque holds between commands; the limits and the saturation
+        // monitor see it every cycle at the present wheel speeds.
+        let mode = if self.stale || self.last_accept_ns.is_none() || !self.last_compute_ok {
+            OutputMode::SafeZero
+        } else {
+            OutputMode::Feedforward
+        };
+        let torque = match mode {
+            OutputMode::Feedforward => self.feedforward_b,
+            OutputMode::SafeZero => Vector3::zeros(),
+        };
+        self.command_wheels(&torque, now_ns);
+        if self.stale {
+            self.health.stale_cycles += 1;
+        }
+        self.finish_wheel_command(now_ns, mode);
+        self.health.output_mode = mode.code();
+        StepOutcome { report_fresh, mode }
+    }
+
+    /// Kernel evaluation and the wheel command for one accepted command. Returns false (and
+    /// leaves the safe output) if the kernel fails or produces a non-finite number.
+    fn compute(&mut self, cmd: &JointCommand, now_ns: u64) -> bool {
+        let t0 = edm_ipc::now_ns();
+        let state = JointState {
+            q: cmd.q(),
+            qd: cmd.qd(),
+            qdd: cmd.qdd(),
+        };
+        let ok = evaluate(&self.model, &mut self.ws, state).is_ok() && self.fill_report(cmd);
+        self.last_compute_ok = ok;
+        if !ok {
+            self.events.push_rate_limited(
+                now_ns,
+                Occurrence::new(EventCode::ComputeFailed, Severity::Warning).sequence(cmd.sequence),
+            );
+            return false;
+        }
+        self.report.compute_stamp_ns = edm_ipc::now_ns();
+        self.report.compute_time_ns = self.report.compute_stamp_ns.saturating_sub(t0);
+        self.feedforward_b = *self.ws.wheel_torque_b();
+        self.wheel_command.command_sequence = cmd.sequence;
+        self.wheel_command.command_stamp_ns = cmd.stamp_ns;
+        true
+    }
+
+    /// Copies the kernel's results into the report; false if any value is not finite (then
+    /// nothing is published from it).
+    fn fill_report(&mut self, cmd: &JointCommand) -> bool {
+        let ws = &self.ws;
+        let n = self.model.dof();
+        let r = &mut self.report;
+        r.command_sequence = cmd.sequence;
+        r.command_stamp_ns = cmd.stamp_ns;
+        r.dof = n as u32;
+        r.rank = ws.rank() as u32;
+        r.nullity = ws.nullity() as u32;
+        r.output_mode = OutputMode::Feedforward.code();
+        let z2 = ws.z2();
+        for axis in 0..3 {
+            for j in 0..n {
+                r.z2[axis][j] = z2[(axis, j)];
+            }
+        }
+        r.singular_values = [0.0; 3];
+        r.singular_values[..ws.singular_values().len()].copy_from_slice(ws.singular_values());
+        r.sigma_max = r.singular_values[0];
+        let basis = ws.null_basis();
+        for k in 0..ws.nullity() {
+            for j in 0..n {
+                r.null_basis[k][j] = basis[(j, k)];
+            }
+        }
+        r.omega_b_rad_s = (*ws.omega_b()).into();
+        r.wheel_momentum_b_nms = (*ws.wheel_momentum_b()).into();
+        r.wheel_torque_b_nm = (*ws.wheel_torque_b()).into();
+        let finite = r.z2.iter().flatten().all(|x| x.is_finite())
+            && r.singular_values.iter().all(|x| x.is_finite())
+            && r.null_basis[..ws.nullity()]
+                .iter()
+                .flatten()
+                .all(|x| x.is_finite())
+            && r.omega_b_rad_s
+                .iter()
+                .chain(&r.wheel_momentum_b_nms)
+                .chain(&r.wheel_torque_b_nm)
+                .all(|x| x.is_finite());
+        if !finite {
+            *r = DisturbanceReport::ZERO;
+        }
+        finite
+    }
+
+    fn command_wheels(&mut self, torque_b: &Vector3<f64>, now_ns: u64) {
+        let warnings = &mut self.warnings;
+        let count = &mut self.warning_count;
+        self.wheels.command(torque_b, |t: Transition| {
+            if *count < WARNING_CAPACITY {
+                warnings[*count] = SaturationWarning {
+                    stamp_ns: now_ns,
+                    margin: t.margin,
+                    time_to_saturation_s: t.time_to_saturation_s,
+                    severity: severity_code(t.to).code(),
+                    kind: kind_code(t.kind).code(),
+                    wheel: t.wheel as u8,
+                    reserved: [0; 5],
+                };
+                *count += 1;
+            }
+        });
+    }
+
+    fn finish_wheel_command(&mut self, now_ns: u64, mode: OutputMode) {
+        let w = &mut self.wheel_command;
+        let m = self.wheels.cluster().len();
+        w.compute_stamp_ns = now_ns;
+        w.output_mode = mode.code();
+        w.torque_b_nm = (*self.wheels.torque_b()).into();
+        w.commanded_nm[..m].copy_from_slice(self.wheels.commanded());
+        w.applied_nm[..m].copy_from_slice(self.wheels.applied());
+        for k in 0..m {
+            w.limit_flags[k] = self.wheels.flags()[k].0;
+            w.speed_rad_s[k] = self.wheels.speed(k);
+        }
+        w.momentum_nms[..m].copy_from_slice(self.wheels.momentum());
+    }
+
+    /// Events since the last [`DisturbanceCycle::clear_events`].
+    pub fn events(&self) -> &[edm_msgs::Event] {
+        self.events.pending()
+    }
+    pub fn clear_events(&mut self) {
+        self.events.clear();
+    }
+    /// Queues an event from the loop (peer died, …).
+    pub fn push_event(&mut self, now_ns: u64, o: Occurrence) {
+        self.events.push(now_ns, o);
+    }
+    /// Queues a rate-limited event from the loop (slips, …).
+    pub fn push_event_rate_limited(&mut self, now_ns: u64, o: Occurrence) {
+        self.events.push_rate_limited(now_ns, o);
+    }
+    /// Saturation warnings raised by the last step.
+    pub fn warnings(&self) -> &[SaturationWarning] {
+        &self.warnings[..self.warning_count]
+    }
+    pub fn report(&self) -> &DisturbanceReport {
+        &self.report
+    }
+    pub fn wheel_command(&self) -> &WheelCommand {
+        &self.wheel_command
+    }
+    /// A commander went away: the next one may restart its sequence.
+    pub fn reset_command_sequence(&mut self) {
+        self.validator.reset_sequence();
+    }
+
+    /// Health counters the loop owns.
+    pub fn note_timing(&mut self, exec_ns: u64, slips: u64) {
+        self.health.last_exec_ns = exec_ns;
+        self.health.max_exec_ns = self.health.max_exec_ns.max(exec_ns);
+        self.health.cycle_slips += slips;
+    }
+    pub fn note_peers(&mut self, connected: usize, newly_seen: usize) {
+        self.health.peers_connected = connected as u32;
+        self.health.peers_seen += newly_seen as u32;
+    }
+    pub fn health(&mut self, now_ns: u64) -> &Health {
+        self.health.stamp_ns = now_ns;
+        &self.health
+    }
+
+    /// The model-info answer.
+    pub fn model_info(&self) -> ModelInfoResponse {
+        let mut info = ModelInfoResponse::ZERO;
+        let b = self.validator.bounds();
+        info.period_ns = self.health.period_ns;
+        info.pid = std::process::id();
+        info.dof = self.model.dof() as u32;
+        info.wheel_count = self.wheels.cluster().len() as u32;
+        info.model_name = encode_name(self.model.name());
+        for (j, name) in self.model.joint_names().enumerate() {
+            info.joint_names[j] = encode_name(name);
+            info.position_min[j] = b.position_min[j];
+            info.position_max[j] = b.position_max[j];
+            info.velocity_max[j] = b.velocity_max[j];
+            info.acceleration_max[j] = b.acceleration_max[j];
+        }
+        info
+    }
+}
+
+/// Why the cycle could not be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum CycleError {
+    #[error("the model has {0} joints; the messages carry at most {MAX_JOINTS}")]
+    TooManyJoints(usize),
+}
+
+const _: () = assert!(REJECTION_REASONS == CommandRejection::ALL.len());

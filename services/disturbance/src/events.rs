@@ -1,0 +1,175 @@
+//! The service's outgoing events: a fixed-capacity queue with a rate limit per event kind,
+//! so a flood of bad commands produces one event per interval carrying the count.
+
+use edm_msgs::{Event, EventCode, Severity};
+
+/// What happened, before it is stamped and queued.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Occurrence {
+    pub code: EventCode,
+    pub severity: Severity,
+    /// A sub-code, e.g. the rejection reason.
+    pub detail: u8,
+    /// The command sequence concerned (0: none).
+    pub sequence: u64,
+    /// A number that goes with the code.
+    pub value: f64,
+}
+
+impl Occurrence {
+    pub fn new(code: EventCode, severity: Severity) -> Occurrence {
+        Occurrence {
+            code,
+            severity,
+            detail: 0,
+            sequence: 0,
+            value: 0.0,
+        }
+    }
+    pub fn detail(self, detail: u8) -> Occurrence {
+        Occurrence { detail, ..self }
+    }
+    pub fn sequence(self, sequence: u64) -> Occurrence {
+        Occurrence { sequence, ..self }
+    }
+    pub fn value(self, value: f64) -> Occurrence {
+        Occurrence { value, ..self }
+    }
+}
+
+/// Events buffered between two publishes.
+pub const EVENT_CAPACITY: usize = 32;
+/// Distinct (code, detail) kinds with their own rate limit.
+const KINDS: usize = 64;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct KindState {
+    last_emitted_ns: Option<u64>,
+    suppressed: u64,
+}
+
+/// A bounded queue of events. Pushing never allocates; when full, the newest events are
+/// dropped and counted (reported with the next event that gets through).
+#[derive(Debug, Clone)]
+pub struct EventQueue {
+    queue: [Event; EVENT_CAPACITY],
+    len: usize,
+    kinds: [KindState; KINDS],
+    min_interval_ns: u64,
+    dropped: u64,
+}
+
+impl EventQueue {
+    pub fn new(min_interval_ns: u64) -> EventQueue {
+        EventQueue {
+            queue: [Event::ZERO; EVENT_CAPACITY],
+            len: 0,
+            kinds: [KindState::default(); KINDS],
+            min_interval_ns,
+            dropped: 0,
+        }
+    }
+
+    fn kind_index(code: EventCode, detail: u8) -> usize {
+        (code.code() as usize * 8 + detail as usize) % KINDS
+    }
+
+    /// Queues an event.
+    pub fn push(&mut self, now_ns: u64, o: Occurrence) {
+        self.enqueue(now_ns, o, false);
+    }
+
+    /// Queues an event unless one of the same kind (code and detail) went out less than the
+    /// minimum interval ago; then it is counted, and the count rides on the next one of that
+    /// kind: its `value` is the number of occurrences it stands for.
+    pub fn push_rate_limited(&mut self, now_ns: u64, o: Occurrence) {
+        self.enqueue(now_ns, o, true);
+    }
+
+    fn enqueue(&mut self, now_ns: u64, o: Occurrence, rate_limited: bool) {
+        let Occurrence {
+            code,
+            severity,
+            detail,
+            sequence,
+            value,
+        } = o;
+        let k = Self::kind_index(code, detail);
+        let state = &mut self.kinds[k];
+        if rate_limited
+            && let Some(last) = state.last_emitted_ns
+            && now_ns.saturating_sub(last) < self.min_interval_ns
+        {
+            state.suppressed += 1;
+            return;
+        }
+        let value = if rate_limited {
+            (state.suppressed + 1) as f64
+        } else {
+            value
+        };
+        state.suppressed = 0;
+        state.last_emitted_ns = Some(now_ns);
+        if self.len == EVENT_CAPACITY {
+            self.dropped += 1;
+            return;
+        }
+        self.queue[self.len] = Event {
+            stamp_ns: now_ns,
+            sequence,
+            value,
+            code: code.code(),
+            severity: severity.code(),
+            detail,
+            reserved: 0,
+        };
+        self.len += 1;
+    }
+
+    /// The queued events, oldest first.
+    pub fn pending(&self) -> &[Event] {
+        &self.queue[..self.len]
+    }
+
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Events lost because the queue was full.
+    pub fn dropped(&self) -> u64 {
+        self.dropped
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_flood_becomes_one_event_per_interval_with_its_count() {
+        let mut q = EventQueue::new(1_000);
+        let rejected = |reason: u8, seq: u64| {
+            Occurrence::new(EventCode::CommandRejected, Severity::Warning)
+                .detail(reason)
+                .sequence(seq)
+        };
+        for t in 0..10 {
+            q.push_rate_limited(t * 100, rejected(2, t));
+        }
+        // t = 0 goes out; t = 100..900 are suppressed (9).
+        assert_eq!(q.pending().len(), 1);
+        q.push_rate_limited(1_000, rejected(2, 10));
+        assert_eq!(q.pending()[1].value, 10.0, "1 + 9 suppressed");
+        // Another reason has its own limit.
+        q.push_rate_limited(1_001, rejected(3, 11));
+        assert_eq!(q.pending().len(), 3);
+        // Not rate limited: always queued, value as given.
+        q.push(
+            1_002,
+            Occurrence::new(EventCode::PeerDied, Severity::Warning).value(2.0),
+        );
+        assert_eq!(q.pending()[3].value, 2.0);
+        q.clear();
+        assert!(q.pending().is_empty());
+    }
+}

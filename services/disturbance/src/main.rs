@@ -1,0 +1,154 @@
+//! `edm-disturbance`: the fixed-rate disturbance service.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Parser;
+use edm_disturbance::{RunOptions, ServiceConfig, run};
+use edm_ipc::IpcSettings;
+
+/// The disturbance service: reads joint commands (q, q̇, q̈) from iceoryx2 shared memory,
+/// computes the disturbance matrix Z2, its singular values and null space and the
+/// feedforward reaction-wheel torque, and publishes disturbance reports, wheel commands,
+/// saturation warnings, events and health under `edm/<prefix>/…`.
+///
+/// It runs until SIGINT or SIGTERM, then exits 0 with its shared memory removed. Bad commands
+/// never stop it: they are rejected, counted by reason and reported as events.
+/// iceoryx2 settings come from the built-in copy of configs/iceoryx2.toml unless
+/// EDM_IPC_CONFIG names a file; EDM_IPC_PREFIX and EDM_IPC_ROOT (or --ipc-prefix,
+/// --ipc-root) isolate a set of processes. Logging: RUST_LOG (default info).
+#[derive(Debug, Parser)]
+#[command(name = "edm-disturbance", version, about, long_about)]
+struct Args {
+    /// Model: a .toml or .urdf file, or a built-in name (see `edm model list`).
+    #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
+    model: String,
+    /// Service settings (TOML; see configs/disturbance/default.toml, the built-in default).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Namespace of the pipeline's topics (edm/<prefix>/…).
+    #[arg(long, default_value = "default")]
+    prefix: String,
+    /// Override the loop rate (Hz) of the config.
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Override the loop mode: timer, on-command or busy-poll.
+    #[arg(long)]
+    mode: Option<String>,
+    /// Override the timer wait: waitset or timerfd.
+    #[arg(long)]
+    wait: Option<String>,
+    /// iceoryx2 file prefix (isolates /dev/shm); default from the config or EDM_IPC_PREFIX.
+    #[arg(long)]
+    ipc_prefix: Option<String>,
+    /// iceoryx2 root path; default from the config or EDM_IPC_ROOT.
+    #[arg(long)]
+    ipc_root: Option<PathBuf>,
+    /// Write run statistics (cycles, slips, execution-time percentiles, resident memory) as
+    /// JSON here at exit.
+    #[arg(long)]
+    stats_json: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run_service(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!("{e:#}");
+            eprintln!("edm-disturbance: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_service(args: Args) -> anyhow::Result<()> {
+    let loaded = edm_model::builtin::resolve(&args.model).context("loading the model")?;
+    for w in &loaded.warnings {
+        tracing::warn!("{w}");
+    }
+    let text = match &args.config {
+        Some(path) => {
+            let mut config = ServiceConfig::load(path)?;
+            override_config(&mut config, &args)?;
+            config
+        }
+        None => {
+            let mut config = ServiceConfig::builtin()?;
+            override_config(&mut config, &args)?;
+            config
+        }
+    };
+    let config = text;
+    let mut builder = IpcSettings::builder().env_overrides()?;
+    if let Some(p) = &args.ipc_prefix {
+        builder = builder.prefix(p.clone());
+    }
+    if let Some(r) = &args.ipc_root {
+        builder = builder.root_path(r.clone());
+    }
+    let settings = builder.build().context("iceoryx2 settings")?;
+    tracing::info!("{}", config.summary());
+    tracing::info!(
+        "model {} ({} joints), prefix {}, iceoryx2 {:?} prefix {} root {}",
+        loaded.model.name(),
+        loaded.model.dof(),
+        args.prefix,
+        settings.source(),
+        settings.prefix(),
+        settings.root_path().display()
+    );
+    let options = RunOptions {
+        prefix: args.prefix.clone(),
+        stats_json: args.stats_json.clone(),
+    };
+    let summary = run(loaded.model, &config, &settings, &options);
+    // The node is gone; the last process of a domain also removes iceoryx2's node counter.
+    if let Err(e) = edm_ipc::release_domain_if_unused(&settings) {
+        tracing::debug!("releasing the iceoryx2 domain: {e}");
+    }
+    let summary = summary?;
+    tracing::info!(
+        "stopped after {} cycles ({} slips), execution time p50 {} ns p99 {} ns max {} ns",
+        summary.cycles,
+        summary.cycle_slips,
+        summary.exec_ns.p50,
+        summary.exec_ns.p99,
+        summary.exec_ns.max
+    );
+    Ok(())
+}
+
+fn override_config(config: &mut ServiceConfig, args: &Args) -> anyhow::Result<()> {
+    let l = &mut config.loop_settings;
+    if let Some(rate) = args.rate {
+        anyhow::ensure!(
+            rate.is_finite() && rate > 0.0 && rate <= 20_000.0,
+            "--rate {rate}: must be in (0, 20000] Hz"
+        );
+        l.period_ns = (1e9 / rate).round() as u64;
+    }
+    if let Some(mode) = &args.mode {
+        l.mode = match mode.as_str() {
+            "timer" => edm_disturbance::config::LoopMode::Timer,
+            "on-command" => edm_disturbance::config::LoopMode::OnCommand,
+            "busy-poll" => edm_disturbance::config::LoopMode::BusyPoll,
+            other => anyhow::bail!("--mode {other}: expected timer, on-command or busy-poll"),
+        };
+    }
+    if let Some(wait) = &args.wait {
+        l.wait = match wait.as_str() {
+            "waitset" => edm_disturbance::config::WaitStrategy::Waitset,
+            "timerfd" => edm_disturbance::config::WaitStrategy::Timerfd,
+            other => anyhow::bail!("--wait {other}: expected waitset or timerfd"),
+        };
+    }
+    Ok(())
+}

@@ -1,0 +1,493 @@
+//! The service loop: ports, the three loop modes, housekeeping, shutdown.
+//!
+//! Per cycle (the real-time part): read the commands and telemetry that arrived
+//! (`poll_all`, `poll_latest`: no syscall), step the [`DisturbanceCycle`] (no allocation),
+//! publish the report, the wheel command and any saturation warnings. Every
+//! `housekeeping_interval` (not every cycle): drain the command stream's wake-ups (dead or
+//! new commanders), answer model-info queries, publish queued events and, at its rate,
+//! health. A helper thread removes dead iceoryx2 nodes' resources and samples the resident
+//! memory; it shares only atomics with the loop.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use edm_bus::{Bus, BusError};
+use edm_ipc::{
+    CallbackProgression, IpcNode, IpcSettings, NodeError, PeriodicTimer, PublishError,
+    RpcServeError, RpcServer, StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError,
+    new_waitset, now_ns, shutdown_requested, shutdown_waker,
+};
+use edm_model::Model;
+use edm_msgs::{
+    DisturbanceReport, Event, EventCode, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
+    SaturationWarning, Severity, WheelCommand, WheelTelemetry,
+};
+
+use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
+use crate::cycle::{CycleError, DisturbanceCycle};
+use crate::events::Occurrence;
+use crate::stats::{RssSummary, RunStats, StatsSummary, resident_kib};
+
+/// What went wrong while running (each error once, with what it concerns).
+#[derive(Debug, thiserror::Error)]
+pub enum ServiceError {
+    #[error("creating the iceoryx2 node: {0}")]
+    Node(#[from] NodeError),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error(transparent)]
+    Cycle(#[from] CycleError),
+    #[error("the loop timer: {0}")]
+    Timer(#[from] TimerError),
+    #[error("receiving: {0}")]
+    Receive(#[from] StreamReceiveError),
+    #[error("publishing: {0}")]
+    Publish(#[from] PublishError),
+    #[error("answering a model-info query: {0}")]
+    Serve(#[from] RpcServeError),
+    #[error("the WaitSet: {0}")]
+    WaitSet(String),
+    #[error("statistics: {0}")]
+    Stats(String),
+    #[error("writing {path}: {source}")]
+    StatsFile {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Options of one run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Namespace of the pipeline's topics.
+    pub prefix: String,
+    /// Write the run statistics here at exit.
+    pub stats_json: Option<PathBuf>,
+}
+
+/// The output ports and the slow inputs (the command subscriber is kept apart: the
+/// on-command loop attaches it to its WaitSet while the loop state is borrowed mutably).
+struct Ports {
+    telemetry: StreamSubscriber<WheelTelemetry>,
+    reports: StreamPublisher<DisturbanceReport>,
+    wheels: StreamPublisher<WheelCommand>,
+    warnings: StreamPublisher<SaturationWarning>,
+    events: StreamPublisher<Event>,
+    health: StreamPublisher<Health>,
+    model_info: RpcServer<ModelInfoRequest, ModelInfoResponse>,
+}
+
+impl Ports {
+    fn open(bus: &Bus<'_>) -> Result<Ports, BusError> {
+        Ok(Ports {
+            telemetry: bus.subscriber()?,
+            reports: bus.publisher()?,
+            wheels: bus.publisher()?,
+            warnings: bus.publisher()?,
+            events: bus.publisher()?,
+            health: bus.publisher()?,
+            model_info: bus.model_info_server()?,
+        })
+    }
+}
+
+/// Housekeeping state of the loop.
+struct Loop<'a> {
+    config: &'a ServiceConfig,
+    ports: Ports,
+    cycle: DisturbanceCycle,
+    stats: RunStats,
+    dead_nodes_cleaned: Arc<AtomicU64>,
+    dead_nodes_seen: u64,
+    peers_connected: usize,
+    next_housekeeping_ns: u64,
+    next_health_ns: u64,
+}
+
+impl Loop<'_> {
+    /// One cycle: inputs, step, outputs. Returns the execution time (ns).
+    fn run_cycle(
+        &mut self,
+        commands: &StreamSubscriber<JointCommand>,
+        slips: u64,
+    ) -> Result<u64, ServiceError> {
+        let t0 = now_ns();
+        let cycle = &mut self.cycle;
+        commands.poll_all(|c| cycle.offer_command(c, t0))?;
+        if let Some(t) = self.ports.telemetry.poll_latest()? {
+            cycle.offer_telemetry(&t);
+        }
+        let outcome = cycle.step(t0);
+        if outcome.report_fresh {
+            self.ports.reports.publish(*cycle.report())?;
+        }
+        self.ports.wheels.publish(*cycle.wheel_command())?;
+        for w in cycle.warnings() {
+            self.ports.warnings.publish(*w)?;
+        }
+        let exec = now_ns().saturating_sub(t0);
+        cycle.note_timing(exec, slips);
+        self.stats.cycles += 1;
+        self.stats.slips += slips;
+        self.stats.record_exec(exec);
+        if slips > 0 {
+            cycle.push_event_rate_limited(
+                t0,
+                Occurrence::new(EventCode::CycleSlip, Severity::Caution).value(slips as f64),
+            );
+        }
+        Ok(exec)
+    }
+
+    /// Peers, queries, events, health; cheap when not due. Returns true if it drained a
+    /// "new command" wake-up (the on-command loop must then compute: its WaitSet will not
+    /// wake for that command again).
+    fn housekeeping(
+        &mut self,
+        commands: &StreamSubscriber<JointCommand>,
+        now: u64,
+    ) -> Result<bool, ServiceError> {
+        if now < self.next_housekeeping_ns {
+            return Ok(false);
+        }
+        self.next_housekeeping_ns = now + self.config.loop_settings.housekeeping_interval_ns;
+        let wake = commands.drain_wakeups()?;
+        let cleaned = self.dead_nodes_cleaned.load(Ordering::Relaxed);
+        if wake.publishers_dead > 0 || cleaned > self.dead_nodes_seen {
+            let dead = wake.publishers_dead.max(cleaned - self.dead_nodes_seen);
+            self.cycle.push_event(
+                now,
+                Occurrence::new(EventCode::PeerDied, Severity::Warning).value(dead as f64),
+            );
+            self.cycle.reset_command_sequence();
+        }
+        self.dead_nodes_seen = cleaned;
+        let connected = commands.publisher_count();
+        let newly = connected.saturating_sub(self.peers_connected);
+        if connected < self.peers_connected {
+            self.cycle.reset_command_sequence();
+        }
+        self.peers_connected = connected;
+        self.cycle.note_peers(connected, newly);
+        let info = self.cycle.model_info();
+        self.ports.model_info.serve(|_| info)?;
+        for e in self.cycle.events() {
+            self.ports.events.publish(*e)?;
+        }
+        self.cycle.clear_events();
+        if now >= self.next_health_ns {
+            self.next_health_ns = now + self.config.loop_settings.health_period_ns;
+            self.ports.health.publish(*self.cycle.health(now))?;
+        }
+        Ok(wake.samples > 0)
+    }
+}
+
+/// Runs the service until SIGINT/SIGTERM. Returns the run statistics.
+pub fn run(
+    model: Model,
+    config: &ServiceConfig,
+    settings: &IpcSettings,
+    options: &RunOptions,
+) -> Result<StatsSummary, ServiceError> {
+    let node = IpcNode::create("edm-disturbance", settings)?;
+    let bus = Bus::new(&node, &options.prefix)?;
+    let ports = Ports::open(&bus)?;
+    let commands: StreamSubscriber<JointCommand> = bus.subscriber()?;
+    let start = now_ns();
+    let mut cycle = DisturbanceCycle::new(model, config, start)?;
+    let startup_dead = node.startup_cleanup().removed.len();
+    if startup_dead > 0 {
+        tracing::info!("removed the resources of {startup_dead} dead iceoryx2 node(s) at start-up");
+        cycle.push_event(
+            start,
+            Occurrence::new(EventCode::DeadNodeCleaned, Severity::Info).value(startup_dead as f64),
+        );
+    }
+    cycle.push_event(
+        start,
+        Occurrence::new(EventCode::ServiceStarted, Severity::Info)
+            .value(config.loop_settings.period_ns as f64),
+    );
+
+    let stop = Arc::new(AtomicBool::new(false));
+    let dead_nodes_cleaned = Arc::new(AtomicU64::new(0));
+    let rss = Arc::new(Mutex::new(RssSummary::default()));
+    let helper = spawn_helper(
+        settings.clone(),
+        config.loop_settings.dead_node_cleanup_interval_ns,
+        stop.clone(),
+        dead_nodes_cleaned.clone(),
+        rss.clone(),
+    );
+
+    let mut state = Loop {
+        config,
+        ports,
+        cycle,
+        stats: RunStats::new().map_err(|e| ServiceError::Stats(e.to_string()))?,
+        dead_nodes_cleaned,
+        dead_nodes_seen: 0,
+        peers_connected: 0,
+        next_housekeeping_ns: 0,
+        next_health_ns: 0,
+    };
+    state.housekeeping(&commands, start)?;
+    tracing::info!(prefix = %options.prefix, "edm-disturbance running ({} joints)", state.cycle.model().dof());
+
+    let result = match config.loop_settings.mode {
+        LoopMode::Timer => match config.loop_settings.wait {
+            WaitStrategy::Waitset => timer_waitset(&mut state, &commands),
+            WaitStrategy::Timerfd => timer_direct(&mut state, &commands),
+        },
+        LoopMode::OnCommand => on_command(&mut state, &commands),
+        LoopMode::BusyPoll => busy_poll(&mut state, &commands),
+    };
+
+    let end = now_ns();
+    state.cycle.push_event(
+        end,
+        Occurrence::new(EventCode::ShuttingDown, Severity::Info),
+    );
+    // Flush the last events and health, even after a loop error.
+    state.next_housekeeping_ns = 0;
+    state.next_health_ns = 0;
+    let flushed = state.housekeeping(&commands, end).map(|_| ());
+    stop.store(true, Ordering::Relaxed);
+    let _ = helper.join();
+    result?;
+    flushed?;
+    let health = *state.cycle.health(end);
+    let rss = rss.lock().map(|r| *r).unwrap_or_default();
+    let summary = state.stats.summary(
+        config.loop_settings.period_ns,
+        (end - start) as f64 * 1e-9,
+        health.commands_accepted,
+        health.rejected(),
+        rss,
+    );
+    if let Some(path) = &options.stats_json {
+        let text = serde_json::to_string_pretty(&summary)
+            .map_err(|e| ServiceError::Stats(e.to_string()))?;
+        std::fs::write(path, text).map_err(|source| ServiceError::StatsFile {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    Ok(summary)
+}
+
+/// The helper thread: dead-node cleanup and resident-memory samples.
+fn spawn_helper(
+    settings: IpcSettings,
+    interval_ns: u64,
+    stop: Arc<AtomicBool>,
+    cleaned: Arc<AtomicU64>,
+    rss: Arc<Mutex<RssSummary>>,
+) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        let interval = Duration::from_nanos(interval_ns);
+        let mut next_rss = 0u64;
+        while !stop.load(Ordering::Relaxed) && !shutdown_requested() {
+            match edm_ipc::cleanup_dead_nodes(&settings) {
+                Ok(report) => {
+                    if !report.removed.is_empty() {
+                        for n in &report.removed {
+                            tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
+                        }
+                        cleaned.fetch_add(report.removed.len() as u64, Ordering::Relaxed);
+                    }
+                }
+                Err(e) => tracing::debug!("dead-node cleanup: {e}"),
+            }
+            let now = now_ns();
+            if now >= next_rss {
+                next_rss = now + 1_000_000_000;
+                if let (Some(kib), Ok(mut r)) = (resident_kib(), rss.lock()) {
+                    r.record(kib);
+                }
+            }
+            std::thread::sleep(interval);
+        }
+    })
+}
+
+/// Wake lateness bookkeeping for the timer modes.
+struct Grid {
+    first_ns: u64,
+    period_ns: u64,
+    expired: u64,
+}
+
+impl Grid {
+    fn new(timer: &PeriodicTimer) -> Grid {
+        Grid {
+            first_ns: timer.first_expiry_ns(),
+            period_ns: timer.period_ns(),
+            expired: 0,
+        }
+    }
+    /// Records `count` expirations; returns how late after the newest one we woke (ns).
+    fn advance(&mut self, count: u64, now: u64) -> u64 {
+        self.expired += count;
+        let nominal = self.first_ns + (self.expired - 1) * self.period_ns;
+        now.saturating_sub(nominal)
+    }
+}
+
+fn timer_tick(
+    state: &mut Loop<'_>,
+    commands: &StreamSubscriber<JointCommand>,
+    grid: &mut Grid,
+    count: u64,
+) -> Result<(), ServiceError> {
+    let late = grid.advance(count, now_ns());
+    state.stats.record_wake_late(late);
+    state.run_cycle(commands, count.saturating_sub(1))?;
+    state.housekeeping(commands, now_ns()).map(|_| ())
+}
+
+/// Timer mode: a CLOCK_MONOTONIC timerfd and the shutdown wake-up in an iceoryx2 WaitSet.
+fn timer_waitset(
+    state: &mut Loop<'_>,
+    commands: &StreamSubscriber<JointCommand>,
+) -> Result<(), ServiceError> {
+    let timer = PeriodicTimer::new(state.config.loop_settings.period_ns)?;
+    let mut grid = Grid::new(&timer);
+    let waitset = new_waitset().map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let tick = waitset
+        .attach_notification(&timer)
+        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let waker = shutdown_waker().map_err(|e| ServiceError::WaitSet(e.to_string()))?;
+    let _stop = waitset
+        .attach_notification(waker)
+        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let mut failure = None;
+    while !shutdown_requested() && failure.is_none() {
+        let waited = waitset.wait_and_process_once(|id| {
+            if id.has_event_from(&tick) {
+                let outcome = timer
+                    .read()
+                    .map_err(ServiceError::from)
+                    .and_then(|e| match e {
+                        Some(e) => timer_tick(state, commands, &mut grid, e.count),
+                        None => Ok(()),
+                    });
+                if let Err(e) = outcome {
+                    failure = Some(e);
+                    return CallbackProgression::Stop;
+                }
+            }
+            CallbackProgression::Continue
+        });
+        if let Err(e) = waited {
+            return Err(ServiceError::WaitSet(format!("{e:?}")));
+        }
+    }
+    failure.map_or(Ok(()), Err)
+}
+
+/// Timer mode, waiting on the timerfd alone (no iceoryx2 WaitSet, no allocation per wake).
+fn timer_direct(
+    state: &mut Loop<'_>,
+    commands: &StreamSubscriber<JointCommand>,
+) -> Result<(), ServiceError> {
+    let timer = PeriodicTimer::new(state.config.loop_settings.period_ns)?;
+    let mut grid = Grid::new(&timer);
+    while !shutdown_requested() {
+        match timer.wait() {
+            Ok(e) => timer_tick(state, commands, &mut grid, e.count)?,
+            Err(TimerError::Interrupted) => continue,
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(())
+}
+
+/// On-command mode: compute when a command arrives; a housekeeping timer keeps health,
+/// queries and the stale check going when none do.
+fn on_command(
+    state: &mut Loop<'_>,
+    commands_in: &StreamSubscriber<JointCommand>,
+) -> Result<(), ServiceError> {
+    let housekeeping = PeriodicTimer::new(state.config.loop_settings.housekeeping_interval_ns)?;
+    let waitset = new_waitset().map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let commands = waitset
+        .attach_notification(commands_in)
+        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let tick = waitset
+        .attach_notification(&housekeeping)
+        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let waker = shutdown_waker().map_err(|e| ServiceError::WaitSet(e.to_string()))?;
+    let _stop = waitset
+        .attach_notification(waker)
+        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let mut failure = None;
+    let mut last_step = now_ns();
+    let stale_ns = state.config.loop_settings.stale_timeout_ns;
+    while !shutdown_requested() && failure.is_none() {
+        let waited = waitset.wait_and_process_once(|id| {
+            let mut outcome = Ok(());
+            if id.has_event_from(&commands) {
+                outcome = commands_in
+                    .drain_wakeups()
+                    .map_err(ServiceError::from)
+                    .and_then(|_| {
+                        last_step = now_ns();
+                        state.run_cycle(commands_in, 0).map(|_| ())
+                    });
+            }
+            if outcome.is_ok() && id.has_event_from(&tick) {
+                outcome = housekeeping
+                    .read()
+                    .map_err(ServiceError::from)
+                    .and_then(|_| {
+                        let now = now_ns();
+                        // No command for a stale timeout: step once so the safe output goes out.
+                        if now.saturating_sub(last_step) > stale_ns {
+                            last_step = now;
+                            state.run_cycle(commands_in, 0)?;
+                        }
+                        if state.housekeeping(commands_in, now)? {
+                            last_step = now_ns();
+                            state.run_cycle(commands_in, 0)?;
+                        }
+                        Ok(())
+                    });
+            }
+            match outcome {
+                Ok(()) => CallbackProgression::Continue,
+                Err(e) => {
+                    failure = Some(e);
+                    CallbackProgression::Stop
+                }
+            }
+        });
+        if let Err(e) = waited {
+            return Err(ServiceError::WaitSet(format!("{e:?}")));
+        }
+    }
+    failure.map_or(Ok(()), Err)
+}
+
+/// Busy-poll mode: spin on the command stream; compute as soon as one is there.
+fn busy_poll(
+    state: &mut Loop<'_>,
+    commands: &StreamSubscriber<JointCommand>,
+) -> Result<(), ServiceError> {
+    let mut last_step = now_ns();
+    let stale_ns = state.config.loop_settings.stale_timeout_ns;
+    while !shutdown_requested() {
+        let now = now_ns();
+        if commands.has_samples()? || now.saturating_sub(last_step) > stale_ns {
+            last_step = now;
+            state.run_cycle(commands, 0)?;
+        }
+        state.housekeeping(commands, now)?;
+        std::hint::spin_loop();
+    }
+    Ok(())
+}
