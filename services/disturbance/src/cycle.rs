@@ -41,6 +41,7 @@ pub struct DisturbanceCycle {
     started_ns: u64,
     /// The newest accepted command not yet computed.
     pending: Option<JointCommand>,
+    pending_telemetry: Option<WheelTelemetry>,
     last_accept_ns: Option<u64>,
     last_step_ns: Option<u64>,
     stale: bool,
@@ -106,6 +107,7 @@ impl DisturbanceCycle {
             stale_timeout_ns: config.loop_settings.stale_timeout_ns,
             started_ns: now_ns,
             pending: None,
+            pending_telemetry: None,
             last_accept_ns: None,
             last_step_ns: None,
             stale: false,
@@ -144,9 +146,10 @@ impl DisturbanceCycle {
         }
     }
 
-    /// Measured wheel state: the momentum estimates follow it.
+    /// Measured wheel state: at the next step the momentum estimates take it over (after the
+    /// applied torque was integrated up to now, so the measurement is not added onto).
     pub fn offer_telemetry(&mut self, telemetry: &WheelTelemetry) {
-        self.wheels.follow(telemetry);
+        self.pending_telemetry = Some(*telemetry);
     }
 
     /// Runs one cycle at `now_ns`: integrates the wheel estimate, computes the newest
@@ -156,6 +159,9 @@ impl DisturbanceCycle {
         if let Some(last) = self.last_step_ns {
             self.wheels
                 .integrate(now_ns.saturating_sub(last) as f64 * 1e-9);
+        }
+        if let Some(t) = self.pending_telemetry.take() {
+            self.wheels.follow(&t);
         }
         self.last_step_ns = Some(now_ns);
         self.health.cycles += 1;
