@@ -1,4 +1,5 @@
-//! `edm bench kernel`: the per-cycle evaluation timed in-process.
+//! `edm bench kernel`: the per-cycle evaluation timed in-process; `edm bench latency`
+//! (in [`crate::bench_latency`]): a running service measured over shared memory.
 
 use std::time::Instant;
 
@@ -17,6 +18,9 @@ pub(crate) enum BenchCommand {
     /// (a smooth sweep, so branch predictors see realistic input) and prints the median and
     /// the 99th percentile. Build with --release for meaningful numbers.
     Kernel(KernelArgs),
+    /// Command-to-report latency of a running disturbance service (start it first, e.g.
+    /// `edm-disturbance --prefix bench --mode on-command`).
+    Latency(crate::bench_latency::LatencyArgs),
 }
 
 #[derive(Debug, Args)]
@@ -36,6 +40,7 @@ pub(crate) struct KernelArgs {
 pub(crate) fn run(command: BenchCommand) -> anyhow::Result<()> {
     match command {
         BenchCommand::Kernel(a) => kernel(&a),
+        BenchCommand::Latency(a) => crate::bench_latency::run(a),
     }
 }
 

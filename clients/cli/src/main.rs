@@ -1,6 +1,7 @@
 //! `edm`: the command-line client of the Enhanced Disturbance Map tools.
 
 mod bench_cmd;
+mod bench_latency;
 mod command_cmd;
 mod ipc_args;
 mod map_cmd;

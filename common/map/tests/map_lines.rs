@@ -82,7 +82,8 @@ fn a_traced_line_ends_on_the_edge_or_closes() {
 #[test]
 fn surface_vertices_are_reached_by_zero_disturbance_curves() {
     let m = shipped_model("table2_three_link");
-    let slice = MapSlice::within_limits(&m, &[0, 1, 2], vec![0.0; 3], std::f64::consts::PI).unwrap();
+    let slice =
+        MapSlice::within_limits(&m, &[0, 1, 2], vec![0.0; 3], std::f64::consts::PI).unwrap();
     let opts = SurfaceOptions {
         half_counts: [12, 12],
         ..SurfaceOptions::default()

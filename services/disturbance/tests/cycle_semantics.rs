@@ -6,13 +6,22 @@ use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_msgs::{CommandRejection, EventCode, JointCommand, OutputMode, WheelTelemetry};
 
 fn setup() -> (DisturbanceCycle, ServiceConfig) {
-    let model = edm_model::builtin::resolve("table2_three_link").unwrap().model;
+    let model = edm_model::builtin::resolve("table2_three_link")
+        .unwrap()
+        .model;
     let config = ServiceConfig::builtin().unwrap();
     (DisturbanceCycle::new(model, &config, 0).unwrap(), config)
 }
 
 fn cmd(seq: u64) -> JointCommand {
-    JointCommand::new(seq, seq * 1000, &[0.3, -0.4, 0.9], &[0.2, 0.1, -0.3], &[0.5, -1.0, 0.2]).unwrap()
+    JointCommand::new(
+        seq,
+        seq * 1000,
+        &[0.3, -0.4, 0.9],
+        &[0.2, 0.1, -0.3],
+        &[0.5, -1.0, 0.2],
+    )
+    .unwrap()
 }
 
 #[test]
@@ -27,7 +36,16 @@ fn the_report_is_the_kernels_result_for_the_newest_accepted_command() {
     assert_eq!(r.command_sequence, 2);
     let c = cmd(2);
     let mut ws = Workspace::new(cycle.model());
-    evaluate(cycle.model(), &mut ws, JointState { q: c.q(), qd: c.qd(), qdd: c.qdd() }).unwrap();
+    evaluate(
+        cycle.model(),
+        &mut ws,
+        JointState {
+            q: c.q(),
+            qd: c.qd(),
+            qdd: c.qdd(),
+        },
+    )
+    .unwrap();
     for axis in 0..3 {
         for j in 0..3 {
             assert_eq!(r.z2[axis][j], ws.z2()[(axis, j)]);
@@ -39,12 +57,23 @@ fn the_report_is_the_kernels_result_for_the_newest_accepted_command() {
     // The wheel command carries G⁺ τ.
     let w = *cycle.wheel_command();
     assert_eq!(w.command_sequence, 2);
-    let body: nalgebra::Vector3<f64> = w.commanded().iter().zip(edm_wheels_axes()).map(|(u, g)| g * *u).sum();
+    let body: nalgebra::Vector3<f64> = w
+        .commanded()
+        .iter()
+        .zip(edm_wheels_axes())
+        .map(|(u, g)| g * *u)
+        .sum();
     assert!((body - ws.wheel_torque_b()).norm() < 1e-12 * ws.wheel_torque_b().norm());
 }
 
 fn edm_wheels_axes() -> Vec<nalgebra::Vector3<f64>> {
-    ServiceConfig::builtin().unwrap().wheels.wheels().iter().map(|w| w.axis_b).collect()
+    ServiceConfig::builtin()
+        .unwrap()
+        .wheels
+        .wheels()
+        .iter()
+        .map(|w| w.axis_b)
+        .collect()
 }
 
 #[test]
@@ -62,13 +91,26 @@ fn commands_go_stale_to_zero_feedforward_and_resume() {
     let out = cycle.step(2_000 + stale + 1);
     assert_eq!(out.mode, OutputMode::SafeZero);
     assert!(cycle.wheel_command().applied().iter().all(|u| *u == 0.0));
-    assert!(cycle.events().iter().any(|e| e.code == EventCode::CommandsStale.code()));
+    assert!(
+        cycle
+            .events()
+            .iter()
+            .any(|e| e.code == EventCode::CommandsStale.code())
+    );
     // A new commander may start again at sequence 1.
     cycle.clear_events();
     cycle.offer_command(&cmd(1), 3 * stale);
     assert_eq!(cycle.step(3 * stale).mode, OutputMode::Feedforward);
-    assert!(cycle.events().iter().any(|e| e.code == EventCode::CommandsResumed.code()));
-    assert_eq!(cycle.health(0).rejected_by_reason[CommandRejection::OutOfOrderSequence.code() as usize], 0);
+    assert!(
+        cycle
+            .events()
+            .iter()
+            .any(|e| e.code == EventCode::CommandsResumed.code())
+    );
+    assert_eq!(
+        cycle.health(0).rejected_by_reason[CommandRejection::OutOfOrderSequence.code() as usize],
+        0
+    );
 }
 
 #[test]
@@ -79,13 +121,21 @@ fn the_wheel_estimate_integrates_torque_and_follows_telemetry() {
     let u0 = cycle.wheel_command().applied()[0];
     cycle.step(10_000_000); // 10 ms later, same torque held
     let h = cycle.wheel_command().momentum_nms[0];
-    assert!((h - u0 * 0.01).abs() < 1e-15 * u0.abs().max(1.0), "{h} vs {}", u0 * 0.01);
+    assert!(
+        (h - u0 * 0.01).abs() < 1e-15 * u0.abs().max(1.0),
+        "{h} vs {}",
+        u0 * 0.01
+    );
     let mut t = WheelTelemetry::ZERO;
     t.wheel_count = config.wheels.len() as u32;
     t.momentum_nms[0] = 2.5;
     cycle.offer_telemetry(&t);
     cycle.step(20_000_000);
-    assert_eq!(cycle.wheel_command().momentum_nms[0], 2.5, "the measurement replaces the estimate");
+    assert_eq!(
+        cycle.wheel_command().momentum_nms[0],
+        2.5,
+        "the measurement replaces the estimate"
+    );
     let j = config.wheels.wheels()[0].rotor_inertia;
     assert_eq!(cycle.wheel_command().speed_rad_s[0], 2.5 / j);
 }

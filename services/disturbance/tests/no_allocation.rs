@@ -60,7 +60,11 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 
 #[test]
 fn a_cycle_allocates_nothing_whatever_it_is_fed() {
-    assert_eq!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 8]))), 1, "the counter works");
+    assert_eq!(
+        allocations_in(|| drop(std::hint::black_box(vec![1u8; 8]))),
+        1,
+        "the counter works"
+    );
     for model_name in ["table2_three_link", "arm7_large_spacecraft", "dual_arm"] {
         let model = edm_model::builtin::resolve(model_name).unwrap().model;
         let n = model.dof();
@@ -92,7 +96,12 @@ fn a_cycle_allocates_nothing_whatever_it_is_fed() {
                     cycle.offer_telemetry(&telemetry);
                 }
                 std::hint::black_box(cycle.step(now));
-                std::hint::black_box((cycle.report(), cycle.wheel_command(), cycle.warnings(), cycle.events()));
+                std::hint::black_box((
+                    cycle.report(),
+                    cycle.wheel_command(),
+                    cycle.warnings(),
+                    cycle.events(),
+                ));
                 std::hint::black_box(cycle.health(now));
                 cycle.clear_events();
             }
