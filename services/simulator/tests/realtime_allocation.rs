@@ -1,0 +1,100 @@
+//! The real-time loop (`edm_simulator::run`, in-process, over a real iceoryx2 test domain)
+//! allocates per tick only inside iceoryx2 0.10's publish (one 48 B loan per message,
+//! notes/ipc.md): counted by a global allocator over every thread of the process. Its own
+//! binary: it ends with `request_shutdown`, which is process-wide.
+#![allow(clippy::unwrap_used)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+
+use edm_ipc::testing::TestDomain;
+use edm_simulation::{ControlMode, Feedforward, SimConfig};
+use edm_simulator::{Mode, RunOptions, StartPolicy, run};
+use edm_testkit::shipped_model;
+
+struct CountingAllocator;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+fn note_allocation() {
+    if COUNTING.load(Ordering::Relaxed) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+// SAFETY: forwards to the system allocator; the bookkeeping is two atomics.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note_allocation();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note_allocation();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note_allocation();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+#[test]
+fn the_realtime_loop_allocates_only_in_iceoryx2s_publish() {
+    let domain = TestDomain::new().unwrap();
+    let settings = domain.settings().clone();
+    let mut config = SimConfig::default();
+    // Wheels with their own (kernel) feedforward and attitude feedback, and jets: the
+    // controllers all run; no commander, so the arm holds and every tick publishes telemetry
+    // and state.
+    config.control.mode = ControlMode::WheelsJets;
+    config.wheels.feedforward = Feedforward::Kernel;
+    config.initial.angular_velocity_b_rad_s = [0.0, 0.01, 0.02];
+    let options = RunOptions {
+        prefix: "alloc".into(),
+        mode: Mode::Realtime,
+        start: StartPolicy::Now,
+        dead_node_cleanup_interval_ns: 3_600_000_000_000,
+        ..RunOptions::default()
+    };
+    let sim = {
+        let settings = settings.clone();
+        std::thread::spawn(move || {
+            run(
+                shipped_model("arm7_large_spacecraft"),
+                &config,
+                &settings,
+                &options,
+            )
+        })
+    };
+    std::thread::sleep(Duration::from_millis(300)); // start-up and warm-up
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    COUNTING.store(true, Ordering::Relaxed);
+    std::thread::sleep(Duration::from_millis(1000));
+    COUNTING.store(false, Ordering::Relaxed);
+    let total = ALLOCATIONS.load(Ordering::Relaxed) as u64;
+    edm_ipc::request_shutdown();
+    let summary = sim.join().unwrap().unwrap();
+    let ticks = summary.tick_ns.count;
+    println!(
+        "{total} allocations in 1 s of real time ({} steps, {ticks} publishing ticks overall, \
+         lag p50 {} ns p99 {} ns, overruns {})",
+        summary.counters.steps, summary.lag_ns.p50, summary.lag_ns.p99, summary.overruns
+    );
+    assert!(summary.counters.steps > 900, "{summary:?}");
+    // Two publishes (telemetry, state) per publishing tick, ≤ 1000 ticks in the window; the
+    // housekeeping publishes nothing while no event occurs.
+    assert!(total <= 2 * 1000 + 10, "{total} allocations in 1 s");
+}
