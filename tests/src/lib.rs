@@ -12,22 +12,25 @@ use std::time::{Duration, Instant};
 use edm_ipc::testing::TestDomain;
 use edm_ipc::{IpcNode, IpcSettings};
 
-static BUILD_LOCK: Mutex<()> = Mutex::new(());
+/// Binaries built (brought up to date) by this test process.
+static BUILD_LOCK: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// Path of a workspace binary in the profile this test was built with; builds it (once) if
-/// it is missing, e.g. when only this package was asked to test.
+/// Path of a workspace binary in the profile this test was built with. The first call per
+/// binary and test process runs `cargo build` for it (a no-op when it is up to date): when
+/// only this package is tested, cargo does not rebuild the other packages' binaries, and a
+/// stale binary would test old code.
 pub fn binary(name: &str) -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     // target/<profile>/deps/<test>-<hash>
     let profile_dir = exe.parent().and_then(Path::parent).unwrap().to_path_buf();
     let path = profile_dir.join(name);
-    let _guard = BUILD_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    if !path.exists() {
+    let mut built = BUILD_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !built.contains(&name.to_owned()) {
         let release = profile_dir.file_name().is_some_and(|p| p == "release");
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
@@ -38,6 +41,7 @@ pub fn binary(name: &str) -> PathBuf {
         }
         let status = cmd.status().unwrap();
         assert!(status.success(), "building {name} failed");
+        built.push(name.to_owned());
     }
     path
 }

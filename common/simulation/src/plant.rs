@@ -262,6 +262,67 @@ impl Plant {
         Ok(())
     }
 
+    /// Sets the joint rates in `x` to `new_qd` as an *impulsive* internal motion: an
+    /// instantaneous joint impulse acts between bodies of the system and no motor acts
+    /// impulsively on a rotor, so the system's momentum and each rotor's spin momentum
+    /// `J_k (g_k·ω + Ω_k)` are unchanged. With `Δq̇ = new − old` that gives
+    /// `(A − diag(0, G J Gᵀ)) Δν_b = −B Δq̇` for the spacecraft twist and `ΔΩ_k = −g_k·Δω`
+    /// for the rotors (without rotors: `Δν_b = Z Δq̇`). Allocation-free.
+    pub fn impulsive_rate_change(
+        &mut self,
+        model: &Model,
+        x: &mut [f64],
+        new_qd: &[f64],
+    ) -> Result<(), SimError> {
+        let l = self.layout;
+        let (n, m) = (l.n, l.m);
+        self.q.copy_from_slice(&x[Layout::Q..Layout::Q + n]);
+        if !(self.h_valid
+            && self
+                .h_of
+                .iter()
+                .zip(&self.q)
+                .all(|(a, b)| a.to_bits() == b.to_bits()))
+        {
+            self.h_valid = false;
+            mass_matrix(model, &mut self.ws, &self.q)?;
+            self.h_of.copy_from_slice(&self.q);
+            self.h_valid = true;
+        }
+        let h = self.ws.mass_matrix();
+        let mut a = Matrix6::zeros();
+        for r in 0..6 {
+            for c in 0..6 {
+                a[(r, c)] = h[(r, c)];
+            }
+        }
+        for r in 0..3 {
+            for c in 0..3 {
+                a[(3 + r, 3 + c)] -= self.rotors.spin_inertia_b[(r, c)];
+            }
+        }
+        let mut rhs = Vector6::zeros();
+        for j in 0..n {
+            let dq = new_qd[j] - x[l.qd() + j];
+            for r in 0..6 {
+                rhs[r] -= h[(r, 6 + j)] * dq;
+            }
+        }
+        let chol = Cholesky::new(a).ok_or(SimError::SingularDynamics)?;
+        let dnu = chol.solve(&rhs);
+        for c in 0..3 {
+            x[Layout::VEL + c] += dnu[c];
+            x[Layout::OMEGA + c] += dnu[3 + c];
+        }
+        let dw = Vector3::new(dnu[3], dnu[4], dnu[5]);
+        for k in 0..m {
+            x[l.speeds() + k] -= self.rotors.axes[k].dot(&dw);
+        }
+        x[l.qd()..l.qd() + n].copy_from_slice(new_qd);
+        self.bias_valid = false;
+        Ok(())
+    }
+
     /// `ẋ = f(t, x)` with the held inputs and the arm driven by `drive`.
     /// `at_state`: `x` is the stepping state, not an RK4 stage — then a prescribed motion
     /// supplies only `q̈` (`q, q̇` come from `x`, where they were set exactly).

@@ -368,12 +368,17 @@ impl Simulator {
 
     /// A joint command for the present time: the arm moves with `q + q̇ s + ½ q̈ s²` until the
     /// next command (prescribed) or tracks it (tracking). In prescribed mode the arm is set to
-    /// the command's `q, q̇` (which must lie within 1e-3 of the present `q`). Does not allocate
-    /// once a command has been set.
+    /// the command's `q, q̇` (`q` must lie within 1e-3 of the present `q`, else the command is
+    /// refused and nothing changes); a change of `q̇` is applied as an impulsive internal
+    /// motion that conserves the system's momentum (the spacecraft and the rotors react, see
+    /// `Plant::impulsive_rate_change`). Does not allocate once a command has been set.
     pub fn set_joint_command(&mut self, cmd: JointCommand<'_>) -> Result<(), SimError> {
         self.check_joint_vector("joint command q", cmd.q)?;
         self.check_joint_vector("joint command qd", cmd.qd)?;
         self.check_joint_vector("joint command qdd", cmd.qdd)?;
+        if self.steps > 0 && self.arm_mode == ArmMode::Prescribed {
+            self.check_continuity(cmd.q, 1e-3)?;
+        }
         let t0 = self.time();
         match &mut self.motion {
             ArmMotion::Command { t0: t, q, qd, qdd } => {
@@ -419,12 +424,11 @@ impl Simulator {
         Ok(())
     }
 
-    /// Sets the arm state to `cmd_q, cmd_qd` if within `tolerance` of the present `q`.
-    fn snap_arm(&mut self, tolerance: f64) -> Result<(), SimError> {
-        let (n, qd0) = (self.model.dof(), self.plant.layout.qd());
+    /// The largest jump from the present `q` to `q`, or the error if one exceeds `tolerance`.
+    fn check_continuity(&self, q: &[f64], tolerance: f64) -> Result<f64, SimError> {
         let mut largest = 0.0_f64;
-        for j in 0..n {
-            let jump = (self.cmd_q[j] - self.x[Layout::Q + j]).abs();
+        for (j, &qj) in q.iter().enumerate() {
+            let jump = (qj - self.x[Layout::Q + j]).abs();
             if jump > tolerance {
                 return Err(SimError::Discontinuous {
                     joint: self.model.joints()[j].name.clone(),
@@ -433,11 +437,19 @@ impl Simulator {
             }
             largest = largest.max(jump);
         }
+        Ok(largest)
+    }
+
+    /// Sets the arm to `cmd_q, cmd_qd` if within `tolerance` of the present `q`: the (small)
+    /// position jump as such, the rate change as a momentum-conserving impulsive motion.
+    fn snap_arm(&mut self, tolerance: f64) -> Result<(), SimError> {
+        let n = self.model.dof();
+        let largest = self.check_continuity(&self.cmd_q, tolerance)?;
         let mt = &mut self.metrics;
         mt.joint_tracking_error_max = mt.joint_tracking_error_max.max(largest);
         self.x[Layout::Q..Layout::Q + n].copy_from_slice(&self.cmd_q);
-        self.x[qd0..qd0 + n].copy_from_slice(&self.cmd_qd);
-        Ok(())
+        self.plant
+            .impulsive_rate_change(&self.model, &mut self.x, &self.cmd_qd)
     }
 
     /// Per-wheel motor torques from outside (N·m), used when `wheels.feedforward = "external"`
