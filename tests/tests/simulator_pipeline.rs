@@ -57,9 +57,9 @@ enum Stream {
     /// A C¹ piecewise-constant-acceleration discretisation: `q̈_k` is the maneuver's at the
     /// step's middle and `q_k, q̇_k` are exactly where the previous command's
     /// constant-acceleration motion ends. The simulator's prescribed arm then never snaps
-    /// (`edm-simulation` sets `q, q̇` to each new command without a reaction on the
-    /// spacecraft, so a snap of the joint rates is an unbalanced impulse; with `Sampled` it is
-    /// O(q⃛ Δt²) per step and adds up to a relative momentum error O(Δt)).
+    /// (with `Sampled` each command changes q̇ by O(q⃛ Δt²) at once: an impulsive internal
+    /// motion the spacecraft answers, momentum-conserving, which adds up to an attitude error
+    /// O(Δt) no finite wheel torque can cancel).
     Consistent,
 }
 

@@ -3,6 +3,7 @@
 mod bench_cmd;
 mod bench_latency;
 mod command_cmd;
+mod demo_cmd;
 mod ipc_args;
 mod map_cmd;
 mod model_cmd;
@@ -46,6 +47,8 @@ enum Command {
     Map(map_cmd::MapArgs),
     /// Plan a joint trajectory (straight, hot-spot, relocate, zero-disturbance) with metrics.
     Plan(plan_cmd::PlanArgs),
+    /// Run the whole pipeline (service + simulator) on a built-in scenario and show the result.
+    Demo(demo_cmd::DemoArgs),
     /// Stream joint commands into a running pipeline at a fixed rate.
     #[command(name = "command")]
     Stream(command_cmd::CommandArgs),
@@ -73,6 +76,7 @@ fn main() -> std::process::ExitCode {
         Command::Map(a) => map_cmd::run(a),
         Command::Plan(a) => plan_cmd::run(a),
         Command::Stream(a) => command_cmd::run(a),
+        Command::Demo(a) => demo_cmd::run(a),
         Command::Monitor(a) => monitor_cmd::run(a),
         Command::Status(a) => status_cmd::run(a),
     };

@@ -178,19 +178,37 @@ pub(crate) fn text_line(v: &Value) -> String {
             v["sequence"],
             v["value"]
         ),
-        "health" => format!(
-            "health   cycles {}  slips {}  exec last {} ns max {} ns  accepted {}  rejected {}  stale {}  peers {}/{}  {}",
-            v["cycles"],
-            v["cycle_slips"],
-            v["last_exec_ns"],
-            v["max_exec_ns"],
-            v["commands_accepted"],
-            v["commands_rejected"],
-            v["stale_cycles"],
-            v["peers_connected"],
-            v["peers_seen"],
-            v["output_mode"].as_str().unwrap_or("")
-        ),
+        "health" => {
+            let rejected = v["commands_rejected"]
+                .as_object()
+                .map(|m| {
+                    let total: u64 = m.values().filter_map(Value::as_u64).sum();
+                    let nonzero: Vec<String> = m
+                        .iter()
+                        .filter(|(_, c)| c.as_u64() != Some(0))
+                        .map(|(k, c)| format!("{k} {c}"))
+                        .collect();
+                    if nonzero.is_empty() {
+                        total.to_string()
+                    } else {
+                        format!("{total} ({})", nonzero.join(", "))
+                    }
+                })
+                .unwrap_or_default();
+            format!(
+                "health   cycles {}  slips {}  exec last {} ns max {} ns  accepted {}  rejected {rejected}  \
+                 stale cycles {}  commanders {} now, {} seen  {}",
+                v["cycles"],
+                v["cycle_slips"],
+                v["last_exec_ns"],
+                v["max_exec_ns"],
+                v["commands_accepted"],
+                v["stale_cycles"],
+                v["peers_connected"],
+                v["peers_seen"],
+                v["output_mode"].as_str().unwrap_or("")
+            )
+        }
         "sim_state" => format!(
             "sim      t {:.3} s  attitude {}  ω_b {}  fuel rot {} trans {} kg",
             v["sim_time_s"].as_f64().unwrap_or(0.0),

@@ -6,10 +6,12 @@
 pub mod csv;
 pub mod profile;
 pub mod spline;
+pub mod stream;
 
 pub use self::csv::parse_csv;
 pub use profile::{Profile, ProfiledPath};
 pub use spline::SplineTrajectory;
+pub use stream::PiecewiseAccelerationStream;
 
 /// Which one-sided limit to take where `q̈` jumps (at the ends of a profile or a spline,
 /// between segments). An integrator stage at the start of a step uses the right limit, one at
