@@ -64,6 +64,9 @@ code_enum! {
         AccelerationLimit = 4 => "acceleration_limit",
         DuplicateSequence = 5 => "duplicate_sequence",
         OutOfOrderSequence = 6 => "out_of_order_sequence",
+        /// A prescribed arm cannot jump: the command's position is too far from where the
+        /// arm is (simulator).
+        Discontinuous = 7 => "discontinuous",
     }
 }
 
@@ -94,7 +97,7 @@ code_enum! {
 }
 
 /// Number of [`CommandRejection`] reasons.
-pub const REJECTION_REASONS: usize = 7;
+pub const REJECTION_REASONS: usize = 8;
 
 #[cfg(test)]
 mod tests {

@@ -9,10 +9,12 @@
 //! trusted to be a valid Rust enum.
 
 pub mod codes;
+pub mod event_queue;
 pub mod messages;
 pub mod topics;
 
 pub use codes::{CommandRejection, EventCode, LimitKind, OutputMode, Severity};
+pub use event_queue::{EventQueue, Occurrence};
 pub use messages::*;
 pub use topics::{Topic, Topics, TopicsError};
 

@@ -2,6 +2,7 @@
 //! size, seeded random joint states, and a deliberately naive reference implementation of
 //! body velocities, momentum and kinetic energy that shares no code with the kernel.
 
+pub mod alloc;
 pub mod generate;
 pub mod random;
 pub mod reference;

@@ -14,9 +14,9 @@ use edm_wheels::{SaturationKind, Transition};
 use nalgebra::Vector3;
 
 use crate::config::ServiceConfig;
-use crate::events::{EventQueue, Occurrence};
 use crate::validation::{CommandValidator, JointBounds};
 use crate::wheels::WheelState;
+use edm_msgs::{EventQueue, Occurrence};
 
 /// Saturation warnings buffered per cycle (every wheel × kind can change at most once).
 pub const WARNING_CAPACITY: usize = edm_msgs::MAX_WHEELS * 4;

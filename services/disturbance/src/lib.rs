@@ -6,14 +6,12 @@
 //! - [`config`]: settings, loaded and validated;
 //! - [`validation`]: command checks (joint count, finiteness, limits, sequence);
 //! - [`wheels`]: the wheel cluster as the service sees it (estimates, limits, monitor);
-//! - [`events`]: rate-limited outgoing events;
 //! - [`cycle`]: one cycle, no IPC, no allocation — what the tests drive in-process;
 //! - [`runner`]: the loop around it (timer / on-command / busy-poll), ports, housekeeping;
 //! - [`stats`]: run statistics for benchmarks.
 
 pub mod config;
 pub mod cycle;
-pub mod events;
 pub mod runner;
 pub mod stats;
 pub mod validation;

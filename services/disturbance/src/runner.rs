@@ -27,8 +27,8 @@ use edm_msgs::{
 
 use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
 use crate::cycle::{CycleError, DisturbanceCycle};
-use crate::events::Occurrence;
 use crate::stats::{RssSummary, RunStats, StatsSummary, resident_kib};
+use edm_msgs::Occurrence;
 
 /// What went wrong while running (each error once, with what it concerns).
 #[derive(Debug, thiserror::Error)]

@@ -4,8 +4,6 @@
 //! Its own binary: it ends with `request_shutdown`, which is process-wide.
 #![allow(clippy::unwrap_used)]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use edm_bus::Bus;
@@ -16,39 +14,7 @@ use edm_simulation::{ControlMode, Feedforward, SimConfig};
 use edm_simulator::{Mode, RunOptions, run};
 use edm_testkit::shipped_model;
 
-struct CountingAllocator;
-
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-fn note_allocation() {
-    if COUNTING.load(Ordering::Relaxed) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-// SAFETY: forwards to the system allocator; the bookkeeping is two atomics.
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note_allocation();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use edm_testkit::alloc::{CountingAllocator, ProcessCount};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -123,13 +89,11 @@ fn the_lockstep_loop_allocates_only_in_iceoryx2s_publish() {
         step(k);
     }
     const N: u64 = 1000;
-    ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    let counting = ProcessCount::start();
     for k in 101..=100 + N {
         step(k);
     }
-    COUNTING.store(false, Ordering::Relaxed);
-    let total = ALLOCATIONS.load(Ordering::Relaxed) as u64;
+    let total = counting.stop() as u64;
     // Per step: this test publishes 2 messages, the simulator 2 (telemetry, state).
     let per_step = total as f64 / N as f64;
     println!("{total} allocations over {N} lockstep steps: {per_step:.3} per step (4 publishes)");

@@ -4,8 +4,6 @@
 //! binary: it ends with `request_shutdown`, which is process-wide.
 #![allow(clippy::unwrap_used)]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use edm_ipc::testing::TestDomain;
@@ -13,39 +11,7 @@ use edm_simulation::{ControlMode, Feedforward, SimConfig};
 use edm_simulator::{Mode, RunOptions, StartPolicy, run};
 use edm_testkit::shipped_model;
 
-struct CountingAllocator;
-
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-fn note_allocation() {
-    if COUNTING.load(Ordering::Relaxed) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-// SAFETY: forwards to the system allocator; the bookkeeping is two atomics.
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note_allocation();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use edm_testkit::alloc::{CountingAllocator, ProcessCount};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -80,11 +46,9 @@ fn the_realtime_loop_allocates_only_in_iceoryx2s_publish() {
         })
     };
     std::thread::sleep(Duration::from_millis(300)); // start-up and warm-up
-    ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    let counting = ProcessCount::start();
     std::thread::sleep(Duration::from_millis(1000));
-    COUNTING.store(false, Ordering::Relaxed);
-    let total = ALLOCATIONS.load(Ordering::Relaxed) as u64;
+    let total = counting.stop() as u64;
     edm_ipc::request_shutdown();
     let summary = sim.join().unwrap().unwrap();
     let ticks = summary.tick_ns.count;

@@ -1,18 +1,26 @@
-//! The service's outgoing events: a fixed-capacity queue with a rate limit per event kind,
-//! so a flood of bad commands produces one event per interval carrying the count.
+//! Building outgoing [`Event`]s: a fixed-capacity queue with a rate limit per kind (code and
+//! detail), so a flood of bad commands becomes one event per interval carrying the count.
+//! Shared by every process that publishes events; pushing never allocates.
 
-use edm_msgs::{Event, EventCode, Severity};
+use crate::codes::{EventCode, Severity};
+use crate::messages::Event;
+
+/// Events buffered between two publishes.
+pub const EVENT_CAPACITY: usize = 32;
+/// Details with a rate limit of their own; larger details share the last slot.
+const DETAILS: usize = 8;
+const KINDS: usize = 16 * DETAILS;
 
 /// What happened, before it is stamped and queued.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Occurrence {
     pub code: EventCode,
     pub severity: Severity,
-    /// A sub-code, e.g. the rejection reason.
+    /// A sub-code, e.g. the rejection reason or the wheel.
     pub detail: u8,
     /// The command sequence concerned (0: none).
     pub sequence: u64,
-    /// A number that goes with the code.
+    /// A number that goes with the code (rate-limited events: the occurrences it stands for).
     pub value: f64,
 }
 
@@ -37,19 +45,13 @@ impl Occurrence {
     }
 }
 
-/// Events buffered between two publishes.
-pub const EVENT_CAPACITY: usize = 32;
-/// Distinct (code, detail) kinds with their own rate limit.
-const KINDS: usize = 64;
-
 #[derive(Debug, Clone, Copy, Default)]
 struct KindState {
     last_emitted_ns: Option<u64>,
     suppressed: u64,
 }
 
-/// A bounded queue of events. Pushing never allocates; when full, the newest events are
-/// dropped and counted (reported with the next event that gets through).
+/// A bounded queue of events; when full, further events are dropped and counted.
 #[derive(Debug, Clone)]
 pub struct EventQueue {
     queue: [Event; EVENT_CAPACITY],
@@ -60,6 +62,7 @@ pub struct EventQueue {
 }
 
 impl EventQueue {
+    /// A queue whose rate-limited kinds go out at most once per `min_interval_ns`.
     pub fn new(min_interval_ns: u64) -> EventQueue {
         EventQueue {
             queue: [Event::ZERO; EVENT_CAPACITY],
@@ -68,10 +71,6 @@ impl EventQueue {
             min_interval_ns,
             dropped: 0,
         }
-    }
-
-    fn kind_index(code: EventCode, detail: u8) -> usize {
-        (code.code() as usize * 8 + detail as usize) % KINDS
     }
 
     /// Queues an event.
@@ -87,14 +86,8 @@ impl EventQueue {
     }
 
     fn enqueue(&mut self, now_ns: u64, o: Occurrence, rate_limited: bool) {
-        let Occurrence {
-            code,
-            severity,
-            detail,
-            sequence,
-            value,
-        } = o;
-        let k = Self::kind_index(code, detail);
+        let detail = usize::from(o.detail).min(DETAILS - 1);
+        let k = (usize::from(o.code.code()) * DETAILS + detail) % KINDS;
         let state = &mut self.kinds[k];
         if rate_limited
             && let Some(last) = state.last_emitted_ns
@@ -106,7 +99,7 @@ impl EventQueue {
         let value = if rate_limited {
             (state.suppressed + 1) as f64
         } else {
-            value
+            o.value
         };
         state.suppressed = 0;
         state.last_emitted_ns = Some(now_ns);
@@ -116,11 +109,11 @@ impl EventQueue {
         }
         self.queue[self.len] = Event {
             stamp_ns: now_ns,
-            sequence,
+            sequence: o.sequence,
             value,
-            code: code.code(),
-            severity: severity.code(),
-            detail,
+            code: o.code.code(),
+            severity: o.severity.code(),
+            detail: o.detail,
             reserved: 0,
         };
         self.len += 1;
@@ -148,28 +141,27 @@ mod tests {
     #[test]
     fn a_flood_becomes_one_event_per_interval_with_its_count() {
         let mut q = EventQueue::new(1_000);
-        let rejected = |reason: u8, seq: u64| {
-            Occurrence::new(EventCode::CommandRejected, Severity::Warning)
-                .detail(reason)
-                .sequence(seq)
-        };
+        let rejected = Occurrence::new(EventCode::CommandRejected, Severity::Warning).detail(2);
         for t in 0..10 {
-            q.push_rate_limited(t * 100, rejected(2, t));
+            q.push_rate_limited(t * 100, rejected.sequence(t));
         }
         // t = 0 goes out; t = 100..900 are suppressed (9).
         assert_eq!(q.pending().len(), 1);
-        q.push_rate_limited(1_000, rejected(2, 10));
+        q.push_rate_limited(1_000, rejected);
         assert_eq!(q.pending()[1].value, 10.0, "1 + 9 suppressed");
-        // Another reason has its own limit.
-        q.push_rate_limited(1_001, rejected(3, 11));
-        assert_eq!(q.pending().len(), 3);
-        // Not rate limited: always queued, value as given.
+        // Another detail has its own limit; plain pushes always go, value as given.
+        q.push_rate_limited(1_001, rejected.detail(3));
         q.push(
             1_002,
             Occurrence::new(EventCode::PeerDied, Severity::Warning).value(2.0),
         );
+        assert_eq!(q.pending().len(), 4);
         assert_eq!(q.pending()[3].value, 2.0);
         q.clear();
-        assert!(q.pending().is_empty());
+        for t in 0..(EVENT_CAPACITY as u64 + 3) {
+            q.push(t, Occurrence::new(EventCode::CycleSlip, Severity::Caution));
+        }
+        assert_eq!(q.pending().len(), EVENT_CAPACITY);
+        assert_eq!(q.dropped(), 3);
     }
 }
