@@ -75,6 +75,7 @@ pub(crate) fn event_json(e: &Event) -> Value {
     };
     json!({
         "topic": "event",
+        "source": edm_msgs::Source::from_code(e.source).map_or("unknown", edm_msgs::Source::name),
         "stamp_ns": e.stamp_ns,
         "code": code.map_or("unknown", EventCode::name),
         "severity": severity(e.severity),
@@ -171,7 +172,8 @@ pub(crate) fn text_line(v: &Value) -> String {
             v["time_to_saturation_s"]
         ),
         "event" => format!(
-            "event    {} {} {} seq {} value {}",
+            "event    {:<15} {} {} {} seq {} value {}",
+            v["source"].as_str().unwrap_or(""),
             v["severity"].as_str().unwrap_or(""),
             v["code"].as_str().unwrap_or(""),
             v["detail"].as_str().unwrap_or(""),

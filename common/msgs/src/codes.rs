@@ -81,6 +81,17 @@ code_enum! {
 }
 
 code_enum! {
+    /// Which kind of process published an event.
+    Source: u8 {
+        Unknown = 0 => "unknown",
+        Disturbance = 1 => "edm-disturbance",
+        Simulator = 2 => "edm-sim",
+        Planner = 3 => "edm-planner",
+        Client = 4 => "edm",
+    }
+}
+
+code_enum! {
     /// Events a process reports on its event stream.
     EventCode: u16 {
         ServiceStarted = 0 => "service_started",

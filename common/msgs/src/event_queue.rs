@@ -2,7 +2,7 @@
 //! detail), so a flood of bad commands becomes one event per interval carrying the count.
 //! Shared by every process that publishes events; pushing never allocates.
 
-use crate::codes::{EventCode, Severity};
+use crate::codes::{EventCode, Severity, Source};
 use crate::messages::Event;
 
 /// Events buffered between two publishes.
@@ -59,12 +59,15 @@ pub struct EventQueue {
     kinds: [KindState; KINDS],
     min_interval_ns: u64,
     dropped: u64,
+    source: Source,
 }
 
 impl EventQueue {
-    /// A queue whose rate-limited kinds go out at most once per `min_interval_ns`.
-    pub fn new(min_interval_ns: u64) -> EventQueue {
+    /// A queue for `source`'s events whose rate-limited kinds go out at most once per
+    /// `min_interval_ns`.
+    pub fn new(source: Source, min_interval_ns: u64) -> EventQueue {
         EventQueue {
+            source,
             queue: [Event::ZERO; EVENT_CAPACITY],
             len: 0,
             kinds: [KindState::default(); KINDS],
@@ -114,7 +117,8 @@ impl EventQueue {
             code: o.code.code(),
             severity: o.severity.code(),
             detail: o.detail,
-            reserved: 0,
+            source: self.source.code(),
+            reserved: [0; 3],
         };
         self.len += 1;
     }
@@ -140,7 +144,7 @@ mod tests {
 
     #[test]
     fn a_flood_becomes_one_event_per_interval_with_its_count() {
-        let mut q = EventQueue::new(1_000);
+        let mut q = EventQueue::new(Source::Disturbance, 1_000);
         let rejected = Occurrence::new(EventCode::CommandRejected, Severity::Warning).detail(2);
         for t in 0..10 {
             q.push_rate_limited(t * 100, rejected.sequence(t));
@@ -149,6 +153,7 @@ mod tests {
         assert_eq!(q.pending().len(), 1);
         q.push_rate_limited(1_000, rejected);
         assert_eq!(q.pending()[1].value, 10.0, "1 + 9 suppressed");
+        assert_eq!(q.pending()[1].source, Source::Disturbance.code());
         // Another detail has its own limit; plain pushes always go, value as given.
         q.push_rate_limited(1_001, rejected.detail(3));
         q.push(

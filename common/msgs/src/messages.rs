@@ -226,7 +226,7 @@ impl SaturationWarning {
 /// A severity-tagged event (rejected commands, stale commands, dead peers, slips, …).
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("edm::Event::v1")]
+#[type_name("edm::Event::v2")]
 pub struct Event {
     pub stamp_ns: u64,
     /// The command sequence concerned, if any.
@@ -239,7 +239,9 @@ pub struct Event {
     pub severity: u8,
     /// A sub-code, e.g. the [`crate::CommandRejection`] reason.
     pub detail: u8,
-    pub reserved: u32,
+    /// [`crate::Source`] code: which kind of process published it.
+    pub source: u8,
+    pub reserved: [u8; 3],
 }
 
 impl Event {
@@ -250,7 +252,8 @@ impl Event {
         code: 0,
         severity: 0,
         detail: 0,
-        reserved: 0,
+        source: 0,
+        reserved: [0; 3],
     };
 }
 
@@ -539,8 +542,15 @@ mod tests {
             ]
         };
         for n in names {
-            assert!(n.starts_with("edm::") && n.ends_with("::v1"), "{n}");
+            let version = n.rsplit("::v").next().and_then(|v| v.parse::<u32>().ok());
+            assert!(
+                n.starts_with("edm::") && version.is_some(),
+                "{n}: edm::<Type>::v<N>"
+            );
         }
+        // Layout changes bump the version (Event gained its source in v2).
+        // SAFETY: type_name only returns the literal from the derive.
+        assert_eq!(unsafe { Event::type_name() }, "edm::Event::v2");
     }
 
     #[test]

@@ -103,7 +103,10 @@ impl DisturbanceCycle {
                 &config.initial_momentum_nms,
                 &config.saturation,
             ),
-            events: EventQueue::new(config.loop_settings.event_min_interval_ns),
+            events: EventQueue::new(
+                edm_msgs::Source::Disturbance,
+                config.loop_settings.event_min_interval_ns,
+            ),
             stale_timeout_ns: config.loop_settings.stale_timeout_ns,
             started_ns: now_ns,
             pending: None,

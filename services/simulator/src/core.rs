@@ -230,7 +230,7 @@ impl SimCore {
             last_accept_ns: None,
             holding: false,
             clips_seen: 0,
-            events: EventQueue::new(options.event_min_interval_ns),
+            events: EventQueue::new(edm_msgs::Source::Simulator, options.event_min_interval_ns),
             counters: Counters::default(),
             state_msg,
             telemetry_msg,
