@@ -334,11 +334,8 @@ fn bad_inputs_are_rejected_counted_and_never_published() {
         .filter(|e| e.code == EventCode::CommandRejected.code())
         .map(|e| e.detail)
         .collect();
-    assert_eq!(
-        rejected_reasons.len(),
-        CommandRejection::ALL.len(),
-        "{events:?}"
-    );
+    let sent_reasons: std::collections::BTreeSet<u8> = bad.iter().map(|(_, r)| r.code()).collect();
+    assert_eq!(rejected_reasons, sent_reasons, "{events:?}");
     // The rate held: every period was either a cycle or a counted slip.
     let elapsed = (later.stamp_ns - first.stamp_ns) as f64;
     let periods = (later.cycles + later.cycle_slips - first.cycles - first.cycle_slips) as f64;
