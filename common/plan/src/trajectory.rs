@@ -73,7 +73,10 @@ pub fn time_parameterize(
     let count = ((t_total / timing.sample_period_s).ceil() as usize).max(2) + 1;
     let l = path.length();
     let taus: Vec<f64> = (0..count).map(|k| k as f64 / (count - 1) as f64).collect();
-    let evals: Vec<(f64, f64, f64)> = taus.iter().map(|&tau| timing.profile.eval(tau)).collect();
+    let evals: Vec<(f64, f64, f64)> = taus
+        .iter()
+        .map(|&tau| crate::profile::eval(timing.profile, tau))
+        .collect();
     let mut s_values: Vec<f64> = evals.iter().map(|e| (l * e.0).clamp(0.0, l)).collect();
     // Monotone (rounding) and exactly L at the end.
     for k in 1..count {

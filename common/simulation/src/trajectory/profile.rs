@@ -10,7 +10,7 @@
 //! - [`Profile::MinimumJerk`]: `s = 10τ³ − 15τ⁴ + 6τ⁵`, zero `q̇` and `q̈` at both ends (C²
 //!   everywhere).
 //!
-//! These may later move to the planner crate.
+//! The planner (edm-plan) times its paths with these same scalings: one implementation.
 
 use super::{Side, TrajectoryError};
 
