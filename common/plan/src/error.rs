@@ -25,10 +25,26 @@ pub enum PlanError {
     #[error("inverse kinematics did not reach {target:?} (error {error_m:.3e} m)")]
     IkFailed { target: Vec<f64>, error_m: f64 },
     #[error(
-        "the end-effector task is singular inside Ker(Z2) at q = {q:?} (smallest singular \
-         value {sigma_min:.3e})"
+        "no zero-disturbance path reaches the end-effector goal {goal_n:?} m: best \
+         end-effector error {best_error_m:.3e} m; attempts: {attempts}"
     )]
-    SingularTask { q: Vec<f64>, sigma_min: f64 },
+    ZeroDisturbanceNotFound {
+        goal_n: Vec<f64>,
+        best_error_m: f64,
+        attempts: String,
+    },
+    #[error(
+        "the end-effector goal is {distance_m:.3} m from the shoulder, beyond the arm's reach \
+         of {reach_m:.3} m"
+    )]
+    OutOfReach { distance_m: f64, reach_m: f64 },
+    #[error("the end effector is already at the goal (error {error_m:.3e} m): nothing to plan")]
+    AlreadyAtGoal { error_m: f64 },
+    #[error(
+        "the path stops in the middle (joint speed {min_speed:.3e} against a mean of \
+         {mean_speed:.3e} per unit s): it cannot be traversed by arc length"
+    )]
+    Cusp { min_speed: f64, mean_speed: f64 },
     #[error("the path integration failed near s = {s:.6} (step below minimum)")]
     IntegrationFailed { s: f64 },
     #[error("no spacecraft rotation puts the goal on the start's zero-disturbance line")]

@@ -6,22 +6,30 @@
 //! - [`path`]: straight segments, C² splines, ODE-defined curves;
 //! - [`hotspot`]: the hot-spot method as a graph search on the map, refined;
 //! - [`relocate`]: spacecraft relocation for planar two-joint systems;
-//! - [`zero`]: zero-disturbance paths of redundant arms (joint goal; end-effector goal with
-//!   the spacecraft held or free floating);
+//! - [`zero`]: zero-disturbance paths of redundant arms towards a joint goal (the paper's
+//!   method); [`steer`]: to an inertial end-effector goal with the spacecraft held or free
+//!   floating (Newton on the space of [`horizontal`] paths);
+//! - [`arclength`]: any path reparameterised by joint arc length; [`chain`]: paths joined
+//!   with a stop at each junction;
 //! - [`ee`]: inertial end-effector kinematics and inverse kinematics; [`pose`]: the
 //!   spacecraft pose.
 //!
 //! Units: SI, angles in rad; joint paths in rad (m for prismatic joints); inertial vectors
 //! `_n`, spacecraft body axes `_b`.
 
+pub mod arclength;
+pub mod chain;
 pub mod ee;
 pub mod error;
+pub mod horizontal;
 pub mod hotspot;
+pub mod locus;
 pub mod metrics;
 pub mod path;
 pub mod pose;
 pub mod profile;
 pub mod relocate;
+pub mod steer;
 pub mod trajectory;
 pub mod zero;
 

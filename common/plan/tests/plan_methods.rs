@@ -145,8 +145,8 @@ fn zero_disturbance_ee_paths_on_table2_stay_in_ker_z2_and_reach_the_goal() {
             let err = (ee_n(&m, end, &pose_end) - goal).xy().norm();
             println!(
                 "q0 {q0:?} {mode:?}: chord ∫|Z2 dq| = {chord:.2e} rad, Simpson ∫|Z2 q̇|dt = {rate:.2e} rad, \
-                 EE error {err:.2e} m (planner {:.1e}), polish {:.1e} rad",
-                report.ee_error_m, report.polish_rad
+                 EE error {err:.2e} m (planner {:.1e}), RK4 vs DOPRI {:.1e} rad",
+                report.ee_error_m, report.flow_check_rad
             );
             assert!(chord <= 1e-6, "{chord}");
             assert!(rate <= 1e-6, "{rate}");
