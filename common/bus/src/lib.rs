@@ -14,7 +14,8 @@ use edm_ipc::{
 };
 use edm_msgs::{
     DisturbanceReport, Event, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
-    SaturationWarning, SimState, Topic, Topics, TopicsError, WheelCommand, WheelTelemetry,
+    PlanRequest, PlanResponse, SaturationWarning, SimState, Topic, Topics, TopicsError,
+    WheelCommand, WheelTelemetry,
 };
 
 /// A payload that travels on one stream of the topic table.
@@ -166,6 +167,16 @@ impl<'n> Bus<'n> {
         &self,
     ) -> Result<RpcClient<ModelInfoRequest, ModelInfoResponse>, BusError> {
         self.rpc_client(Topic::ModelInfo)
+    }
+
+    /// The planning server (the planner process).
+    pub fn plan_server(&self) -> Result<RpcServer<PlanRequest, PlanResponse>, BusError> {
+        self.rpc_server(Topic::Plan)
+    }
+
+    /// A planning client.
+    pub fn plan_client(&self) -> Result<RpcClient<PlanRequest, PlanResponse>, BusError> {
+        self.rpc_client(Topic::Plan)
     }
 
     /// A request-response server on `topic` (for the planner's own request types).
