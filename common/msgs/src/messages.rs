@@ -681,11 +681,30 @@ macro_rules! plan_codes {
         }
     };
 }
-plan_codes!(PlanMethod { Straight, HotSpot, Relocate, ZeroDisturbance });
-plan_codes!(PlanProfile { ConstantAcceleration, HalfSine, MinimumJerk });
+plan_codes!(PlanMethod {
+    Straight,
+    HotSpot,
+    Relocate,
+    ZeroDisturbance
+});
+plan_codes!(PlanProfile {
+    ConstantAcceleration,
+    HalfSine,
+    MinimumJerk
+});
 plan_codes!(PlanBase { Held, FreeFloating });
-plan_codes!(PlanGoal { Joints, EndEffector });
-plan_codes!(PlanStatus { Planned, InvalidRequest, Unsupported, OutOfReach, NotFound, Failed });
+plan_codes!(PlanGoal {
+    Joints,
+    EndEffector
+});
+plan_codes!(PlanStatus {
+    Planned,
+    InvalidRequest,
+    Unsupported,
+    OutOfReach,
+    NotFound,
+    Failed
+});
 
 /// A planning request: from a joint configuration to a joint or end-effector goal, over a
 /// duration, with a velocity profile; optionally streamed as [`JointCommand`]s.
@@ -840,7 +859,11 @@ impl PlanResponse {
     }
     /// The note up to the first zero; invalid UTF-8 is replaced.
     pub fn note(&self) -> String {
-        let end = self.note.iter().position(|&b| b == 0).unwrap_or(PLAN_NOTE_BYTES);
+        let end = self
+            .note
+            .iter()
+            .position(|&b| b == 0)
+            .unwrap_or(PLAN_NOTE_BYTES);
         String::from_utf8_lossy(&self.note[..end]).into_owned()
     }
 }

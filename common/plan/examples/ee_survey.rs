@@ -92,8 +92,8 @@ fn main() {
                     if goal.x.abs() < 0.6 && goal.y.abs() < 0.6 {
                         continue;
                     }
-                    let swing = ((a - y0.atan2(x0 - 0.5)).to_degrees() + 180.0).rem_euclid(360.0)
-                        - 180.0;
+                    let swing =
+                        ((a - y0.atan2(x0 - 0.5)).to_degrees() + 180.0).rem_euclid(360.0) - 180.0;
                     let task = EeTask {
                         frame: m.end_effector(),
                         pose,
@@ -127,7 +127,11 @@ fn main() {
                         Ok((_, rep)) => println!(
                             "ok   {mode:?} {q0:?} → ({:.2}, {:.2}) swing {:.0}°: {} segment(s), \
                              {:.2} rad, EE error {:.1e} m, {ms:.0} ms",
-                            goal.x, goal.y, row.swing_deg, rep.segments, rep.path_length_rad,
+                            goal.x,
+                            goal.y,
+                            row.swing_deg,
+                            rep.segments,
+                            rep.path_length_rad,
                             rep.ee_error_m
                         ),
                         Err(e) => println!(

@@ -93,7 +93,10 @@ impl<P: JointPath> ArcLengthPath<P> {
         let h10 = t3 - 2.0 * t2 + t;
         let h01 = -2.0 * t3 + 3.0 * t2;
         let h11 = t3 - t2;
-        h00 * self.s[i] + h10 * h * self.slope[i] + h01 * self.s[i + 1] + h11 * h * self.slope[i + 1]
+        h00 * self.s[i]
+            + h10 * h * self.slope[i]
+            + h01 * self.s[i + 1]
+            + h11 * h * self.slope[i + 1]
     }
 }
 
@@ -118,11 +121,7 @@ impl<P: JointPath> JointPath for ArcLengthPath<P> {
                     .zip(&t)
                     .map(|(dd, ti)| (dd - ti * along) / (v * v))
                     .collect();
-                PathPoint {
-                    q: p.q,
-                    dq: t,
-                    ddq,
-                }
+                PathPoint { q: p.q, dq: t, ddq }
             })
             .collect())
     }
@@ -164,7 +163,10 @@ mod tests {
         let mut p = ArcLengthPath::new(Circle, 400).unwrap();
         // θ(1) = π + 0.1: arc length 2(π + 0.1).
         let l = p.length();
-        assert!((l - 2.0 * (std::f64::consts::PI + 0.1)).abs() < 1e-10, "{l}");
+        assert!(
+            (l - 2.0 * (std::f64::consts::PI + 0.1)).abs() < 1e-10,
+            "{l}"
+        );
         let sig: Vec<f64> = (0..=50).map(|i| l * i as f64 / 50.0).collect();
         let pts = p.sample(&sig).unwrap();
         for (k, pt) in pts.iter().enumerate() {

@@ -312,10 +312,10 @@ pub fn flow_with_sensitivity(
     out.sens.push(s_mat.clone());
     // Stage derivative of (q, S) at (s, q, S).
     let stage = |rk: &mut Rk4,
-                     field: &mut HorizontalField<'_>,
-                     s: f64,
-                     q: &[f64],
-                     sm: &DMatrix<f64>|
+                 field: &mut HorizontalField<'_>,
+                 s: f64,
+                 q: &[f64],
+                 sm: &DMatrix<f64>|
      -> Result<(Vec<f64>, DMatrix<f64>), PlanError> {
         let mut f = vec![0.0; n];
         rk.field(field, controls, s, q, &mut f)?;

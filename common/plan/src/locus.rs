@@ -41,11 +41,11 @@ impl Default for LocusOptions {
 }
 
 fn within(model: &Model, q: &[f64]) -> bool {
-    model
-        .joints()
-        .iter()
-        .zip(q)
-        .all(|(j, v)| j.limits.position.is_none_or(|(lo, hi)| *v >= lo && *v <= hi))
+    model.joints().iter().zip(q).all(|(j, v)| {
+        j.limits
+            .position
+            .is_none_or(|(lo, hi)| *v >= lo && *v <= hi)
+    })
 }
 
 /// Newton back onto `goal` from `q` (minimum-norm steps); `None` if it does not converge.

@@ -235,7 +235,10 @@ impl TaskMap for Task<'_> {
 impl Task<'_> {
     fn position(&mut self, q: &[f64]) -> Result<DVector<f64>, PlanError> {
         let x = self.kin.position_n(q)?;
-        Ok(DVector::from_iterator(self.dims, (0..self.dims).map(|i| x[i])))
+        Ok(DVector::from_iterator(
+            self.dims,
+            (0..self.dims).map(|i| x[i]),
+        ))
     }
     fn jacobian(&mut self, q: &[f64]) -> Result<DMatrix<f64>, PlanError> {
         let n = q.len();
@@ -271,11 +274,11 @@ fn shoulder_n(model: &Model, task: &EeTask) -> Vector3<f64> {
 
 fn within_limits(model: &Model, nodes: &[Vec<f64>]) -> bool {
     nodes.iter().all(|q| {
-        model
-            .joints()
-            .iter()
-            .zip(q)
-            .all(|(j, v)| j.limits.position.is_none_or(|(lo, hi)| *v >= lo && *v <= hi))
+        model.joints().iter().zip(q).all(|(j, v)| {
+            j.limits
+                .position
+                .is_none_or(|(lo, hi)| *v >= lo && *v <= hi)
+        })
     })
 }
 
@@ -360,11 +363,17 @@ impl Band {
                             run = Some((i, b));
                         }
                     } else if let Some((k, _)) = run.take() {
-                        rows.push((flow.sens[k].row(j).iter().copied().collect(), edge - flow.nodes[k][j]));
+                        rows.push((
+                            flow.sens[k].row(j).iter().copied().collect(),
+                            edge - flow.nodes[k][j],
+                        ));
                     }
                 }
                 if let Some((k, _)) = run {
-                    rows.push((flow.sens[k].row(j).iter().copied().collect(), edge - flow.nodes[k][j]));
+                    rows.push((
+                        flow.sens[k].row(j).iter().copied().collect(),
+                        edge - flow.nodes[k][j],
+                    ));
                 }
             }
         }
@@ -423,8 +432,7 @@ fn newton(
         }
         let aat = &a * a.transpose();
         let scale = aat.trace().max(1e-300);
-        let Some(chol) = (aat + DMatrix::identity(rows, rows) * (1e-12 * scale)).cholesky()
-        else {
+        let Some(chol) = (aat + DMatrix::identity(rows, rows) * (1e-12 * scale)).cholesky() else {
             return Ok((c, it, err, AttemptOutcome::Singular));
         };
         let mut step = a.transpose() * chol.solve(&rhs);
@@ -444,7 +452,10 @@ fn newton(
                 *t += alpha * d;
             }
             match merit(field, task, &trial) {
-                Ok((e, v)) if e + v < current * (1.0 - 1e-4 * alpha) || (e <= opts.tolerance_m && v == 0.0) => {
+                Ok((e, v))
+                    if e + v < current * (1.0 - 1e-4 * alpha)
+                        || (e <= opts.tolerance_m && v == 0.0) =>
+                {
                     c = trial;
                     accepted = true;
                     break;
@@ -618,12 +629,18 @@ fn initial_controls(
         .enumerate()
         .map(|(k, q)| {
             let w: Vec<f64> = (0..n).map(|j| q[j] - q0[j]).collect();
-            (InitialGuess::TowardsLocus(k), Controls::constant(&w, opts.basis))
+            (
+                InitialGuess::TowardsLocus(k),
+                Controls::constant(&w, opts.basis),
+            )
         })
         .collect();
     for (k, q) in solutions.iter().enumerate() {
         let w: Vec<f64> = (0..n).map(|j| q[j] - q0[j]).collect();
-        out.push((InitialGuess::TowardsIk(k), Controls::constant(&w, opts.basis)));
+        out.push((
+            InitialGuess::TowardsIk(k),
+            Controls::constant(&w, opts.basis),
+        ));
     }
     first.extend(out);
     Ok(first)
@@ -784,7 +801,10 @@ pub fn ee_goal_path_with<'m>(
             }
         }
         let x_end = kin.position_n(&q)?;
-        let ee_error_m = (0..dims).map(|i| (x_end[i] - goal_n[i]).powi(2)).sum::<f64>().sqrt();
+        let ee_error_m = (0..dims)
+            .map(|i| (x_end[i] - goal_n[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         if ee_error_m > opts.accept_m {
             failures.push(format!("{count} segments: end error {ee_error_m:.1e} m"));
             continue;
@@ -895,9 +915,7 @@ fn solve_direct<'m>(
     let goal = DVector::from_iterator(dims, (0..dims).map(|i| goal_n[i]));
     let start_err = (DVector::from_iterator(dims, (0..dims).map(|i| x0[i])) - &goal).norm();
     if start_err <= opts.accept_m {
-        return Err(PlanError::AlreadyAtGoal {
-            error_m: start_err,
-        });
+        return Err(PlanError::AlreadyAtGoal { error_m: start_err });
     }
     let mut field = HorizontalField::new(model);
     let zero = Controls {
@@ -946,8 +964,11 @@ fn solve_direct<'m>(
                         | InitialGuess::RichArcContinuation
                 ) {
                 let pivot = (guess != InitialGuess::LineContinuation).then_some(&pivot);
-                let stages = if guess == InitialGuess::RichArcContinuation { 2 } else { 1 }
-                    * opts.continuation_stages;
+                let stages = if guess == InitialGuess::RichArcContinuation {
+                    2
+                } else {
+                    1
+                } * opts.continuation_stages;
                 continuation(
                     &mut field, &mut t, &band, from, &x0v, &goal, pivot, c, steps, stages, opts,
                 )
@@ -956,9 +977,12 @@ fn solve_direct<'m>(
             };
             let (next, it, e, o) = match run {
                 Ok(v) => v,
-                Err(PlanError::IntegrationFailed { .. }) | Err(PlanError::Kernel(_)) => {
-                    (Controls::constant(&vec![0.0; n], 1), 0, f64::NAN, AttemptOutcome::Failed)
-                }
+                Err(PlanError::IntegrationFailed { .. }) | Err(PlanError::Kernel(_)) => (
+                    Controls::constant(&vec![0.0; n], 1),
+                    0,
+                    f64::NAN,
+                    AttemptOutcome::Failed,
+                ),
                 Err(e) => return Err(e),
             };
             c = next;
@@ -1035,7 +1059,12 @@ fn solve_direct<'m>(
         best_error_m: best,
         attempts: attempts
             .iter()
-            .map(|a| format!("{:?}: {:?} after {} iterations", a.guess, a.outcome, a.iterations))
+            .map(|a| {
+                format!(
+                    "{:?}: {:?} after {} iterations",
+                    a.guess, a.outcome, a.iterations
+                )
+            })
             .collect::<Vec<_>>()
             .join("; "),
     })

@@ -178,7 +178,11 @@ fn plan_and_check(m: &Model, q0: [f64; 3], goal: Vector3<f64>, mode: BaseMode) -
     };
     let err = (ee_n(m, end, &pose_end) - goal).xy().norm();
     let start_gap: f64 = (0..3).map(|j| (traj.q[0][j] - q0[j]).abs()).sum();
-    let rest = traj.qd[0].iter().chain(traj.qd.last().unwrap()).map(|v| v.abs()).sum::<f64>();
+    let rest = traj.qd[0]
+        .iter()
+        .chain(traj.qd.last().unwrap())
+        .map(|v| v.abs())
+        .sum::<f64>();
     println!(
         "{q0:?} → ({:.3}, {:.3}) {mode:?}: {} segment(s), {:.2} rad of joint travel; chord \
          ∫|Z2 dq| {chord:.1e} rad, Simpson ∫|Z2 q̇|dt {rate:.1e} rad, EE error {err:.1e} m",
@@ -254,7 +258,10 @@ fn every_problem_of_the_grid_is_solved_with_zero_disturbance() {
         );
         assert!(out.len() >= 36, "{}", out.len());
         assert_eq!(solved, out.len(), "{mode:?}");
-        assert!(crossed >= 3, "{mode:?}: the grid should contain hard problems");
+        assert!(
+            crossed >= 3,
+            "{mode:?}: the grid should contain hard problems"
+        );
     }
 }
 
@@ -298,7 +305,9 @@ fn impossible_requests_are_typed_errors() {
     };
     let goal = here + Vector3::new(-0.6, -0.5, 0.0);
     match ee_goal_path_with(&m, &q0, held, goal, &tiny) {
-        Err(PlanError::ZeroDisturbanceNotFound { best_error_m, .. }) => assert!(best_error_m > 1e-9),
+        Err(PlanError::ZeroDisturbanceNotFound { best_error_m, .. }) => {
+            assert!(best_error_m > 1e-9)
+        }
         other => panic!("{:?}", other.map(|r| r.1)),
     }
 }
