@@ -1,0 +1,109 @@
+//! `edm-planner`: the planning process.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Parser;
+use edm_ipc::IpcSettings;
+use edm_planner::{RunOptions, run};
+
+/// The planner: answers plan requests (straight, hot-spot, relocate, zero-disturbance) over
+/// iceoryx2 request-response on edm/<prefix>/plan and, when a request asks for it, streams the
+/// planned trajectory as joint commands at a fixed rate on edm/<prefix>/joint_command.
+///
+/// It runs until SIGINT or SIGTERM, then exits 0 with its shared memory removed. A bad or
+/// impossible request is answered with a status and a note, never by stopping. iceoryx2
+/// settings come from the built-in copy of configs/iceoryx2.toml unless EDM_IPC_CONFIG names
+/// a file; EDM_IPC_PREFIX and EDM_IPC_ROOT (or --ipc-prefix, --ipc-root) isolate a set of
+/// processes. Logging: RUST_LOG (default info).
+#[derive(Debug, Parser)]
+#[command(name = "edm-planner", version, about, long_about)]
+struct Args {
+    /// Model: a .toml or .urdf file, or a built-in name (see `edm model list`).
+    #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
+    model: String,
+    /// Namespace of the pipeline's topics (edm/<prefix>/…).
+    #[arg(long, default_value = "default")]
+    prefix: String,
+    /// Stream and sample rate when a request gives none (Hz).
+    #[arg(long, default_value_t = edm_planner::runner::DEFAULT_RATE_HZ)]
+    rate: f64,
+    /// iceoryx2 file prefix (isolates /dev/shm); default from the config or EDM_IPC_PREFIX.
+    #[arg(long)]
+    ipc_prefix: Option<String>,
+    /// iceoryx2 root path; default from the config or EDM_IPC_ROOT.
+    #[arg(long)]
+    ipc_root: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run_service(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!("{e:#}");
+            eprintln!("edm-planner: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_service(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.rate.is_finite()
+            && (edm_planner::request::RATE_RANGE_HZ.0..=edm_planner::request::RATE_RANGE_HZ.1)
+                .contains(&args.rate),
+        "--rate {}: must be in [1, 10000] Hz",
+        args.rate
+    );
+    let loaded = edm_model::builtin::resolve(&args.model).context("loading the model")?;
+    for w in &loaded.warnings {
+        tracing::warn!("{w}");
+    }
+    let mut builder = IpcSettings::builder().env_overrides()?;
+    if let Some(p) = &args.ipc_prefix {
+        builder = builder.prefix(p.clone());
+    }
+    if let Some(r) = &args.ipc_root {
+        builder = builder.root_path(r.clone());
+    }
+    let settings = builder.build().context("iceoryx2 settings")?;
+    tracing::info!(
+        "model {} ({} joints), prefix {}, iceoryx2 {:?} prefix {} root {}",
+        loaded.model.name(),
+        loaded.model.dof(),
+        args.prefix,
+        settings.source(),
+        settings.prefix(),
+        settings.root_path().display()
+    );
+    let options = RunOptions {
+        prefix: args.prefix.clone(),
+        default_rate_hz: args.rate,
+    };
+    let summary = run(loaded.model, &settings, &options);
+    // The node is gone; the last process of a domain also removes iceoryx2's node counter.
+    if let Err(e) = edm_ipc::release_domain_if_unused(&settings) {
+        tracing::debug!("releasing the iceoryx2 domain: {e}");
+    }
+    let s = summary?;
+    tracing::info!(
+        "stopped after {} requests ({} planned, {} failed), {} commands in {} streams ({} \
+         stopped by newer requests), {} samples skipped",
+        s.requests,
+        s.planned,
+        s.failed,
+        s.commands_sent,
+        s.streams_completed,
+        s.streams_preempted,
+        s.samples_skipped
+    );
+    Ok(())
+}
