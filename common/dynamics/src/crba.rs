@@ -5,18 +5,20 @@
 
 use edm_model::Model;
 
+use crate::arith::{Fused, Separate};
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_unchecked;
 use crate::momentum::momentum_blocks_unchecked;
 use crate::spatial::Wrench;
 use crate::workspace::Workspace;
+use multiversion::multiversion;
+use multiversion::target::match_target;
 
 /// Computes `H` at `q` (also `A` and `B`).
 pub fn mass_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
     ws.check_model(model)?;
     check_vector("q", q, ws.n)?;
-    forward_kinematics_unchecked(ws, q);
-    momentum_blocks_unchecked(ws);
+    blocks_dispatch(ws, q);
     let n = ws.n;
     ws.h.fixed_view_mut::<6, 6>(0, 0).copy_from(&ws.a);
     for k in 0..n {
@@ -41,4 +43,20 @@ pub fn mass_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), K
         }
     }
     Ok(())
+}
+
+/// Forward kinematics and `A`, `B`, with fused multiply-adds where the CPU has them (the
+/// same arithmetic as the per-cycle evaluation, so `H`'s blocks equal its `A` and `B`).
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn blocks_dispatch(ws: &mut Workspace, q: &[f64]) {
+    match_target! {
+        "x86_64+fma" => {
+            forward_kinematics_unchecked::<Fused>(ws, q);
+            momentum_blocks_unchecked::<Fused>(ws);
+        }
+        _ => {
+            forward_kinematics_unchecked::<Separate>(ws, q);
+            momentum_blocks_unchecked::<Separate>(ws);
+        }
+    }
 }

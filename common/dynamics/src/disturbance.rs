@@ -11,23 +11,40 @@
 use edm_model::Model;
 use nalgebra::{Matrix3, Vector3};
 
+use crate::arith::{Fma, Fused, Separate, axpy, cross};
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_unchecked;
 use crate::momentum::momentum_blocks_unchecked;
 use crate::workspace::Workspace;
+use multiversion::multiversion;
+use multiversion::target::match_target;
 
 /// Computes `A`, `B`, `Z` (and `S`, the system centre of mass) at `q`.
 pub fn disturbance_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
     ws.check_model(model)?;
     check_vector("q", q, ws.n)?;
-    forward_kinematics_unchecked(ws, q);
-    momentum_blocks_unchecked(ws);
-    disturbance_matrix_unchecked(ws)
+    disturbance_matrix_dispatch(ws, q)
+}
+
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn disturbance_matrix_dispatch(ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
+    match_target! {
+        "x86_64+fma" => {
+            forward_kinematics_unchecked::<Fused>(ws, q);
+            momentum_blocks_unchecked::<Fused>(ws);
+            disturbance_matrix_unchecked::<Fused>(ws)
+        }
+        _ => {
+            forward_kinematics_unchecked::<Separate>(ws, q);
+            momentum_blocks_unchecked::<Separate>(ws);
+            disturbance_matrix_unchecked::<Separate>(ws)
+        }
+    }
 }
 
 /// The block solve; `A` and `B` are current.
 #[inline(always)]
-pub(crate) fn disturbance_matrix_unchecked(ws: &mut Workspace) -> Result<(), KernelError> {
+pub(crate) fn disturbance_matrix_unchecked<F: Fma>(ws: &mut Workspace) -> Result<(), KernelError> {
     let root = ws.composite[0];
     let m = root.mass;
     let c = root.first_moment / m;
@@ -45,9 +62,9 @@ pub(crate) fn disturbance_matrix_unchecked(ws: &mut Workspace) -> Result<(), Ker
     {
         let bv = Vector3::new(bc[0], bc[1], bc[2]);
         let bw = Vector3::new(bc[3], bc[4], bc[5]);
-        let k = bw - c.cross(&bv);
+        let k = bw - cross::<F>(&c, &bv);
         let z2 = -chol.solve(&k);
-        let z1 = -bv / m + c.cross(&z2);
+        let z1 = axpy::<F>(-1.0 / m, &bv, &cross::<F>(&c, &z2));
         kc.copy_from_slice(k.as_slice());
         zc[..3].copy_from_slice(z1.as_slice());
         zc[3..].copy_from_slice(z2.as_slice());

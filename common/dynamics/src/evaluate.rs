@@ -2,6 +2,7 @@
 
 use edm_model::Model;
 
+use crate::arith::{Fma, Fused, Separate};
 use crate::disturbance::disturbance_matrix_unchecked;
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_pass_with_rates;
@@ -33,14 +34,22 @@ pub fn evaluate(
 }
 
 /// The passes, compiled twice: for the baseline x86-64 CPU and, chosen once at run time
-/// when the CPU has them, for AVX2 + FMA (VEX-encoded, wider registers: about 13 % fewer
-/// instructions here). The passes are `#[inline(always)]` so each version contains them all.
+/// when the CPU has them, for AVX2 + FMA (VEX encoding and fused multiply-adds, see
+/// [`crate::arith`]). The passes are `#[inline(always)]` so each version contains them all.
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn passes(ws: &mut Workspace, state: JointState<'_>) -> Result<(), KernelError> {
-    let sums = forward_pass_with_rates(ws, state.q, state.qd, state.qdd);
-    momentum_blocks_unchecked(ws);
-    disturbance_matrix_unchecked(ws)?;
-    ws.svd.decompose(&ws.z)?;
-    wheel_terms_unchecked(ws, state.qd, &sums);
+    multiversion::target::match_target! {
+        "x86_64+fma" => passes_with::<Fused>(ws, state),
+        _ => passes_with::<Separate>(ws, state),
+    }
+}
+
+#[inline(always)]
+fn passes_with<F: Fma>(ws: &mut Workspace, state: JointState<'_>) -> Result<(), KernelError> {
+    let sums = forward_pass_with_rates::<F>(ws, state.q, state.qd, state.qdd);
+    momentum_blocks_unchecked::<F>(ws);
+    disturbance_matrix_unchecked::<F>(ws)?;
+    ws.svd.decompose::<F>(&ws.z)?;
+    wheel_terms_unchecked::<F>(ws, state.qd, &sums);
     Ok(())
 }

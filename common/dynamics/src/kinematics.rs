@@ -1,8 +1,11 @@
 //! Forward kinematics in the spacecraft frame.
 
 use edm_model::Model;
+use multiversion::multiversion;
+use multiversion::target::match_target;
 use nalgebra::{Matrix3, Vector3};
 
+use crate::arith::{Fma, Fused, Separate, axpy, cross, dot, lin2, mm, mv};
 use crate::error::{KernelError, check_vector};
 use crate::spatial::{Placement, SpatialInertia, Twist};
 use crate::workspace::{JointConstants, Workspace};
@@ -11,14 +14,23 @@ use crate::workspace::{JointConstants, Workspace};
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
     ws.check_model(model)?;
     check_vector("q", q, ws.n)?;
-    forward_kinematics_unchecked(ws, q);
+    forward_kinematics_dispatch(ws, q);
     Ok(())
+}
+
+/// [`forward_kinematics_unchecked`] with fused multiply-adds where the CPU has them.
+#[multiversion(targets("x86_64+avx2+fma"))]
+pub(crate) fn forward_kinematics_dispatch(ws: &mut Workspace, q: &[f64]) {
+    match_target! {
+        "x86_64+fma" => forward_kinematics_unchecked::<Fused>(ws, q),
+        _ => forward_kinematics_unchecked::<Separate>(ws, q),
+    }
 }
 
 /// Joint j's body placed from its parent's pose (spacecraft frame): the body frame in its
 /// parent, the body's rotation and origin in the spacecraft frame, the joint axis there.
 #[inline(always)]
-fn place(
+fn place<F: Fma>(
     c: &JointConstants,
     rotational: bool,
     rp: &Matrix3<f64>,
@@ -28,26 +40,26 @@ fn place(
     let local = if rotational {
         let (s, co) = qj.sin_cos();
         Placement {
-            rot: c.cos_term * co + c.sin_term * s + c.const_term,
+            rot: lin2::<F>(co, &c.cos_term, s, &c.sin_term, &c.const_term),
             pos: c.origin_pos,
         }
     } else {
         Placement {
             rot: c.origin_rot,
-            pos: c.origin_pos + c.axis_parent * qj,
+            pos: axpy::<F>(qj, &c.axis_parent, &c.origin_pos),
         }
     };
-    let rot = rp * local.rot;
-    let pos = pp + rp * local.pos;
-    (local, rot, pos, rp * c.axis_parent)
+    let rot = mm::<F>(rp, &local.rot);
+    let pos = pp + mv::<F>(rp, &local.pos);
+    (local, rot, pos, mv::<F>(rp, &c.axis_parent))
 }
 
 /// The unit-rate twist of a joint at the spacecraft origin.
 #[inline(always)]
-fn joint_twist(rotational: bool, pos: &Vector3<f64>, axis_b: &Vector3<f64>) -> Twist {
+fn joint_twist<F: Fma>(rotational: bool, pos: &Vector3<f64>, axis_b: &Vector3<f64>) -> Twist {
     if rotational {
         Twist {
-            v: pos.cross(axis_b),
+            v: cross::<F>(pos, axis_b),
             w: *axis_b,
         }
     } else {
@@ -63,35 +75,43 @@ fn joint_twist(rotational: bool, pos: &Vector3<f64>, axis_b: &Vector3<f64>) -> T
 /// axes: returns the spatial inertia about the spacecraft origin (`J = R I Rᵀ + m (|c|² 1 −
 /// c cᵀ)`) and `R I Rᵀ`, each computed on one triangle (both are symmetric).
 #[inline(always)]
-fn body_inertia_b(
+fn body_inertia_b<F: Fma>(
     mass: f64,
     c: &Vector3<f64>,
     r: &Matrix3<f64>,
     i: &Matrix3<f64>,
 ) -> (SpatialInertia, Matrix3<f64>) {
-    let t = r * i;
-    let e =
-        |a: usize, b: usize| t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
+    let t = mm::<F>(r, i);
+    let e = |a: usize, b: usize| {
+        F::madd(
+            t[(a, 2)],
+            r[(b, 2)],
+            F::madd(t[(a, 1)], r[(b, 1)], t[(a, 0)] * r[(b, 0)]),
+        )
+    };
     let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
     let about_com = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
-    let cc = c.norm_squared();
-    let p = |a: usize, b: usize| mass * c[a] * c[b];
-    let (pxy, pxz, pyz) = (p(0, 1), p(0, 2), p(1, 2));
+    let mc = c * mass;
+    let mcc = dot::<F>(&mc, c);
+    // J_ab = (R I Rᵀ)_ab + m |c|² δ_ab − m c_a c_b
+    let off = |ab: f64, a: usize, b: usize| F::madd(-mc[a], c[b], ab);
+    let diag = |ab: f64, a: usize| F::madd(-mc[a], c[a], ab + mcc);
+    let (jxy, jxz, jyz) = (off(xy, 0, 1), off(xz, 0, 2), off(yz, 1, 2));
     let rot_origin = Matrix3::new(
-        xx + mass * cc - p(0, 0),
-        xy - pxy,
-        xz - pxz,
-        xy - pxy,
-        yy + mass * cc - p(1, 1),
-        yz - pyz,
-        xz - pxz,
-        yz - pyz,
-        zz + mass * cc - p(2, 2),
+        diag(xx, 0),
+        jxy,
+        jxz,
+        jxy,
+        diag(yy, 1),
+        jyz,
+        jxz,
+        jyz,
+        diag(zz, 2),
     );
     (
         SpatialInertia {
             mass,
-            first_moment: c * mass,
+            first_moment: mc,
             rot_origin,
         },
         about_com,
@@ -99,7 +119,8 @@ fn body_inertia_b(
 }
 
 /// The pass itself; `q` has been checked.
-pub(crate) fn forward_kinematics_unchecked(ws: &mut Workspace, q: &[f64]) {
+#[inline(always)]
+pub(crate) fn forward_kinematics_unchecked<F: Fma>(ws: &mut Workspace, q: &[f64]) {
     ws.rot_b[0] = Matrix3::identity();
     ws.pos_b[0] = Vector3::zeros();
     ws.composite[0] = ws.spatial_local[0];
@@ -107,18 +128,18 @@ pub(crate) fn forward_kinematics_unchecked(ws: &mut Workspace, q: &[f64]) {
         let i = j + 1;
         let p = ws.parent[i];
         let rotational = ws.rotational[j];
-        let (local, rot, pos, axis_b) = place(
+        let (local, rot, pos, axis_b) = place::<F>(
             &ws.joint_consts[j],
             rotational,
             &ws.rot_b[p],
             &ws.pos_b[p],
             qj,
         );
-        ws.joint_twist_b[j] = joint_twist(rotational, &pos, &axis_b);
+        ws.joint_twist_b[j] = joint_twist::<F>(rotational, &pos, &axis_b);
         ws.axis_b[j] = axis_b;
         ws.joint_placement[j] = local;
-        let com = pos + rot * ws.com_local[i];
-        ws.composite[i] = body_inertia_b(ws.mass[i], &com, &rot, &ws.inertia_local[i]).0;
+        let com = pos + mv::<F>(&rot, &ws.com_local[i]);
+        ws.composite[i] = body_inertia_b::<F>(ws.mass[i], &com, &rot, &ws.inertia_local[i]).0;
         ws.rot_b[i] = rot;
         ws.pos_b[i] = pos;
     }
@@ -135,11 +156,11 @@ pub(crate) struct RateSums {
 /// Forward kinematics fused with the outward rate pass of [`crate::wheel`]: one loop over the
 /// joints places each body and propagates its angular velocity `ω`, angular acceleration
 /// `ω̇` and the acceleration of its origin (spacecraft held), accumulating the wheel-torque
-/// sums on the way (they need accelerations, not velocities, of the centres of mass). Inputs have been checked. The per-cycle path uses this
-/// instead of [`forward_kinematics_unchecked`] (it skips the body-in-parent placements only
-/// the Newton–Euler pass needs).
+/// sums on the way (they need accelerations, not velocities, of the centres of mass). Inputs
+/// have been checked. The per-cycle path uses this instead of [`forward_kinematics_unchecked`]
+/// (it skips the body-in-parent placements only the Newton–Euler pass needs).
 #[inline(always)]
-pub(crate) fn forward_pass_with_rates(
+pub(crate) fn forward_pass_with_rates<F: Fma>(
     ws: &mut Workspace,
     q: &[f64],
     qd: &[f64],
@@ -160,36 +181,41 @@ pub(crate) fn forward_pass_with_rates(
         let p = ws.parent[i];
         let rotational = ws.rotational[j];
         let pp = ws.pos_b[p];
-        let (_, rot, pos, a) = place(&ws.joint_consts[j], rotational, &ws.rot_b[p], &pp, q[j]);
-        ws.joint_twist_b[j] = joint_twist(rotational, &pos, &a);
+        let (_, rot, pos, a) = place::<F>(&ws.joint_consts[j], rotational, &ws.rot_b[p], &pp, q[j]);
+        ws.joint_twist_b[j] = joint_twist::<F>(rotational, &pos, &a);
         ws.axis_b[j] = a;
-        let com = pos + rot * ws.com_local[i];
+        let com = pos + mv::<F>(&rot, &ws.com_local[i]);
         let m = ws.mass[i];
-        let (body, inertia) = body_inertia_b(m, &com, &rot, &ws.inertia_local[i]);
+        let (body, inertia) = body_inertia_b::<F>(m, &com, &rot, &ws.inertia_local[i]);
         ws.composite[i] = body;
         ws.rot_b[i] = rot;
         ws.pos_b[i] = pos;
 
         let (wp, wdp) = (ws.body_w[p], ws.body_wd[p]);
         let d = pos - pp;
-        let mut oa = ws.origin_a[p] + wdp.cross(&d) + wp.cross(&wp.cross(&d));
+        let mut oa = ws.origin_a[p] + cross::<F>(&wdp, &d) + cross::<F>(&wp, &cross::<F>(&wp, &d));
         let (w, wd);
         if rotational {
-            w = wp + a * qd[j];
-            wd = wdp + wp.cross(&a) * qd[j] + a * qdd[j];
+            w = axpy::<F>(qd[j], &a, &wp);
+            wd = axpy::<F>(qdd[j], &a, &axpy::<F>(qd[j], &cross::<F>(&wp, &a), &wdp));
         } else {
             w = wp;
             wd = wdp;
-            oa += wp.cross(&a) * (2.0 * qd[j]) + a * qdd[j];
+            oa = axpy::<F>(
+                qdd[j],
+                &a,
+                &axpy::<F>(2.0 * qd[j], &cross::<F>(&wp, &a), &oa),
+            );
         }
         ws.body_w[i] = w;
         ws.body_wd[i] = wd;
         ws.origin_a[i] = oa;
 
         let r = com - pos;
-        let com_acc = oa + wd.cross(&r) + w.cross(&w.cross(&r));
-        sums.angular += inertia * wd + w.cross(&(inertia * w)) + com.cross(&com_acc) * m;
-        sums.linear += com_acc * m;
+        let com_acc = oa + cross::<F>(&wd, &r) + cross::<F>(&w, &cross::<F>(&w, &r));
+        let spin = mv::<F>(&inertia, &wd) + cross::<F>(&w, &mv::<F>(&inertia, &w));
+        sums.angular += axpy::<F>(m, &cross::<F>(&com, &com_acc), &spin);
+        sums.linear = axpy::<F>(m, &com_acc, &sums.linear);
     }
     sums
 }

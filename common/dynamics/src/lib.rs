@@ -22,6 +22,7 @@
 //! vectors are linear-first everywhere: twists `[v; ω]`, momenta and wrenches `[f; n]`.
 //! Unless a name says otherwise (`_n` inertial), vectors are in spacecraft body axes (`_b`).
 
+mod arith;
 pub mod crba;
 pub mod disturbance;
 pub mod error;

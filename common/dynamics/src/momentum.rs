@@ -10,23 +10,50 @@
 use edm_model::Model;
 use nalgebra::Matrix3;
 
+use crate::arith::{Fma, Fused, Separate, axpy, cross, mv};
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_unchecked;
+use crate::spatial::{SpatialInertia, Twist, Wrench};
 use crate::workspace::Workspace;
 use edm_model::geometry::skew;
+use multiversion::multiversion;
+use multiversion::target::match_target;
 
 /// Computes `A` and `B` at `q`.
 pub fn momentum_blocks(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), KernelError> {
     ws.check_model(model)?;
     check_vector("q", q, ws.n)?;
-    forward_kinematics_unchecked(ws, q);
-    momentum_blocks_unchecked(ws);
+    momentum_blocks_dispatch(ws, q);
     Ok(())
+}
+
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn momentum_blocks_dispatch(ws: &mut Workspace, q: &[f64]) {
+    match_target! {
+        "x86_64+fma" => {
+            forward_kinematics_unchecked::<Fused>(ws, q);
+            momentum_blocks_unchecked::<Fused>(ws);
+        }
+        _ => {
+            forward_kinematics_unchecked::<Separate>(ws, q);
+            momentum_blocks_unchecked::<Separate>(ws);
+        }
+    }
+}
+
+/// Momentum of a body (or composite) with spatial inertia `si` moving with twist `t`:
+/// `[m v + ω × h; h × v + J ω]`.
+#[inline(always)]
+pub(crate) fn momentum_of<F: Fma>(si: &SpatialInertia, t: &Twist) -> Wrench {
+    Wrench {
+        f: axpy::<F>(si.mass, &t.v, &cross::<F>(&t.w, &si.first_moment)),
+        n: cross::<F>(&si.first_moment, &t.v) + mv::<F>(&si.rot_origin, &t.w),
+    }
 }
 
 /// The composite pass; forward kinematics has run.
 #[inline(always)]
-pub(crate) fn momentum_blocks_unchecked(ws: &mut Workspace) {
+pub(crate) fn momentum_blocks_unchecked<F: Fma>(ws: &mut Workspace) {
     let nb = ws.n + 1;
     // Forward kinematics left each body's own inertia about the spacecraft origin in
     // `composite`; accumulate the subtrees.
@@ -48,7 +75,7 @@ pub(crate) fn momentum_blocks_unchecked(ws: &mut Workspace) {
         .copy_from(&root.rot_origin);
     let b = ws.b.as_mut_slice();
     for (j, col) in b.chunks_exact_mut(6).enumerate() {
-        let momentum = ws.composite[j + 1].momentum(&ws.joint_twist_b[j]);
+        let momentum = momentum_of::<F>(&ws.composite[j + 1], &ws.joint_twist_b[j]);
         col[..3].copy_from_slice(momentum.f.as_slice());
         col[3..].copy_from_slice(momentum.n.as_slice());
     }

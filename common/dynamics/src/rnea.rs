@@ -10,7 +10,7 @@
 use edm_model::Model;
 
 use crate::error::{KernelError, check_vector};
-use crate::kinematics::forward_kinematics_unchecked;
+use crate::kinematics::forward_kinematics_dispatch;
 use crate::spatial::Twist;
 use crate::workspace::Workspace;
 
@@ -31,7 +31,7 @@ pub fn bias_forces(
         });
     }
     check_vector("nu", nu, 6 + ws.n)?;
-    forward_kinematics_unchecked(ws, q);
+    forward_kinematics_dispatch(ws, q);
     let n = ws.n;
     let base = Twist {
         v: nalgebra::Vector3::new(nu[0], nu[1], nu[2]),

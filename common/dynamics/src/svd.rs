@@ -20,6 +20,7 @@
 
 use nalgebra::{DMatrix, Matrix3};
 
+use crate::arith::{Fma, Separate, dot_slices, sub_scaled};
 use crate::error::KernelError;
 
 /// Relative rank tolerance: singular values `σ ≤ RANK_RELATIVE_TOLERANCE · σmax` count as zero.
@@ -78,24 +79,24 @@ impl SvdWorkspace {
         let mut out = DMatrix::zeros(self.n, self.rank);
         for i in 0..self.rank {
             let x = &mut out.as_mut_slice()[i * self.n..(i + 1) * self.n];
-            self.q_times_v_column(i, x);
+            self.q_times_v_column::<Separate>(i, x);
         }
         out
     }
 
     /// `x ← Q [V[:, t]; 0]`.
     #[inline(always)]
-    fn q_times_v_column(&self, t: usize, x: &mut [f64]) {
+    fn q_times_v_column<F: Fma>(&self, t: usize, x: &mut [f64]) {
         x.fill(0.0);
         for r in 0..self.k {
             x[r] = self.v[(r, t)];
         }
-        apply_q(self.qr.as_slice(), self.n, self.n, self.k, &self.betas, x);
+        apply_q::<F>(self.qr.as_slice(), self.n, self.n, self.k, &self.betas, x);
     }
 
     /// Decomposes `Z2`, given as `Z`'s rows 3..6.
     #[inline(always)]
-    pub(crate) fn decompose(&mut self, z: &DMatrix<f64>) -> Result<(), KernelError> {
+    pub(crate) fn decompose<F: Fma>(&mut self, z: &DMatrix<f64>) -> Result<(), KernelError> {
         let (n, k) = (self.n, self.k);
         {
             let zs = z.as_slice();
@@ -107,7 +108,8 @@ impl SvdWorkspace {
             }
         }
         let mut r_diag = [0.0; 3];
-        let perm = pivoted_householder_qr(self.qr.as_mut_slice(), n, &mut self.betas, &mut r_diag);
+        let perm =
+            pivoted_householder_qr::<F>(self.qr.as_mut_slice(), n, &mut self.betas, &mut r_diag);
 
         // Rᵀ's columns are R's rows (3-vectors, in pivoted task-axis order).
         let mut rows = [[0.0; 3]; 3];
@@ -121,7 +123,7 @@ impl SvdWorkspace {
         for (j, col) in v.iter_mut().enumerate() {
             col[j] = 1.0;
         }
-        jacobi_orthogonalize_columns(&mut rows, &mut v, k)?;
+        jacobi_orthogonalize_columns::<F>(&mut rows, &mut v, k)?;
 
         // Sort by column norm, descending.
         let norm = |c: &[f64; 3]| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
@@ -159,10 +161,10 @@ impl SvdWorkspace {
         let inside = k - rank;
         for (col, t) in (rank..k).enumerate() {
             let mut x = core::mem::take(&mut self.null);
-            self.q_times_v_column(t, &mut x.as_mut_slice()[col * n..(col + 1) * n]);
+            self.q_times_v_column::<F>(t, &mut x.as_mut_slice()[col * n..(col + 1) * n]);
             self.null = x;
         }
-        trailing_q_columns(
+        trailing_q_columns::<F>(
             self.qr.as_slice(),
             n,
             k,
@@ -179,7 +181,7 @@ impl SvdWorkspace {
 /// `R`, `r_diag` its diagonal; returns the permutation (`perm[c]` is the original column now
 /// at c), so that `A P = Q R` with `Q = H_0 H_1 …`.
 #[inline(always)]
-fn pivoted_householder_qr(
+fn pivoted_householder_qr<F: Fma>(
     a: &mut [f64],
     n: usize,
     betas: &mut [f64; 3],
@@ -188,8 +190,10 @@ fn pivoted_householder_qr(
     let mut perm = [0usize, 1, 2];
     let m = n.min(3);
     for j in 0..m {
-        let tail_norm =
-            |a: &[f64], c: usize| a[c * n + j..c * n + n].iter().map(|x| x * x).sum::<f64>();
+        let tail_norm = |a: &[f64], c: usize| {
+            let col = &a[c * n + j..c * n + n];
+            dot_slices::<F>(col, col)
+        };
         let mut best = j;
         let mut best_norm = tail_norm(a, j);
         for c in j + 1..3 {
@@ -219,11 +223,8 @@ fn pivoted_householder_qr(
         let beta = 2.0 / (v[0] * v[0] + (best_norm - x0 * x0));
         for c in 0..2 - j {
             let col = &mut right[c * n + j..c * n + n];
-            let s: f64 = v.iter().zip(col.iter()).map(|(a, b)| a * b).sum();
-            let f = beta * s;
-            for (x, vi) in col.iter_mut().zip(v.iter()) {
-                *x -= f * vi;
-            }
+            let f = beta * dot_slices::<F>(v, col);
+            sub_scaled::<F>(col, f, v);
         }
         betas[j] = beta;
         r_diag[j] = alpha;
@@ -234,18 +235,15 @@ fn pivoted_householder_qr(
 /// `x ← Q x` for the `m` reflectors stored by [`pivoted_householder_qr`] (`x` has `rows`
 /// entries).
 #[inline(always)]
-fn apply_q(a: &[f64], ld: usize, rows: usize, m: usize, betas: &[f64], x: &mut [f64]) {
+fn apply_q<F: Fma>(a: &[f64], ld: usize, rows: usize, m: usize, betas: &[f64], x: &mut [f64]) {
     for j in (0..m).rev() {
         if betas[j] == 0.0 {
             continue;
         }
         let v = &a[j * ld + j..j * ld + rows];
         let xs = &mut x[j..rows];
-        let s: f64 = v.iter().zip(xs.iter()).map(|(a, b)| a * b).sum();
-        let f = betas[j] * s;
-        for (xi, vi) in xs.iter_mut().zip(v) {
-            *xi -= f * vi;
-        }
+        let f = betas[j] * dot_slices::<F>(v, xs);
+        sub_scaled::<F>(xs, f, v);
     }
 }
 
@@ -253,7 +251,7 @@ fn apply_q(a: &[f64], ld: usize, rows: usize, m: usize, betas: &[f64], x: &mut [
 /// the identity columns with every reflector applied, last first, one reflector at a time
 /// over the whole block.
 #[inline(always)]
-fn trailing_q_columns(qr: &[f64], n: usize, k: usize, betas: &[f64; 3], block: &mut [f64]) {
+fn trailing_q_columns<F: Fma>(qr: &[f64], n: usize, k: usize, betas: &[f64; 3], block: &mut [f64]) {
     block.fill(0.0);
     for (c, col) in block.chunks_exact_mut(n).enumerate() {
         col[k + c] = 1.0;
@@ -266,11 +264,8 @@ fn trailing_q_columns(qr: &[f64], n: usize, k: usize, betas: &[f64; 3], block: &
         let v = &qr[r * n + r..r * n + n];
         for col in block.chunks_exact_mut(n) {
             let x = &mut col[r..];
-            let s: f64 = v.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
-            let f = beta * s;
-            for (xi, vi) in x.iter_mut().zip(v) {
-                *xi -= f * vi;
-            }
+            let f = beta * dot_slices::<F>(v, x);
+            sub_scaled::<F>(x, f, v);
         }
     }
 }
@@ -278,7 +273,7 @@ fn trailing_q_columns(qr: &[f64], n: usize, k: usize, betas: &[f64; 3], block: &
 /// One-sided Jacobi: rotates the first `k` columns of `w` (3-vectors) and identically those
 /// of `v` until they are mutually orthogonal to working precision.
 #[inline(always)]
-fn jacobi_orthogonalize_columns(
+fn jacobi_orthogonalize_columns<F: Fma>(
     w: &mut [[f64; 3]; 3],
     v: &mut [[f64; 3]; 3],
     k: usize,
@@ -289,12 +284,12 @@ fn jacobi_orthogonalize_columns(
         2 => &PAIRS[..1],
         _ => return Ok(()),
     };
-    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let dot = |a: &[f64; 3], b: &[f64; 3]| F::madd(a[2], b[2], F::madd(a[1], b[1], a[0] * b[0]));
     let rotate = |m: &mut [[f64; 3]; 3], p: usize, q: usize, c: f64, s: f64| {
         for r in 0..3 {
             let (xp, xq) = (m[p][r], m[q][r]);
-            m[p][r] = c * xp - s * xq;
-            m[q][r] = s * xp + c * xq;
+            m[p][r] = F::madd(c, xp, -(s * xq));
+            m[q][r] = F::madd(s, xp, c * xq);
         }
     };
     for _ in 0..MAX_SWEEPS {

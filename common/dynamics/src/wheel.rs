@@ -12,6 +12,7 @@
 
 use nalgebra::Vector3;
 
+use crate::arith::{Fma, axpy, cross};
 use crate::kinematics::RateSums;
 use crate::workspace::Workspace;
 
@@ -19,14 +20,17 @@ use crate::workspace::Workspace;
 /// [`crate::kinematics::forward_pass_with_rates`]; `Z`, `K` and the system centre of mass are
 /// current.
 #[inline(always)]
-pub(crate) fn wheel_terms_unchecked(ws: &mut Workspace, qd: &[f64], sums: &RateSums) {
+pub(crate) fn wheel_terms_unchecked<F: Fma>(ws: &mut Workspace, qd: &[f64], sums: &RateSums) {
     let mut omega = Vector3::zeros();
     let mut momentum = Vector3::zeros();
+    let (z, k) = (ws.z.as_slice(), ws.k.as_slice());
     for (j, &rate) in qd.iter().enumerate().take(ws.n) {
-        omega += ws.z.fixed_view::<3, 1>(3, j) * rate;
-        momentum -= ws.k.fixed_view::<3, 1>(0, j) * rate;
+        let zc = Vector3::new(z[6 * j + 3], z[6 * j + 4], z[6 * j + 5]);
+        let kc = Vector3::new(k[3 * j], k[3 * j + 1], k[3 * j + 2]);
+        omega = axpy::<F>(rate, &zc, &omega);
+        momentum = axpy::<F>(-rate, &kc, &momentum);
     }
     ws.omega_b = omega;
     ws.wheel_momentum_b = momentum;
-    ws.wheel_torque_b = -(sums.angular - ws.system_com_b.cross(&sums.linear));
+    ws.wheel_torque_b = -(sums.angular - cross::<F>(&ws.system_com_b, &sums.linear));
 }
