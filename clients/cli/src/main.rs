@@ -4,6 +4,7 @@ mod bench_cmd;
 mod bench_latency;
 mod command_cmd;
 mod demo_cmd;
+mod experiments_cmd;
 mod ipc_args;
 mod map_cmd;
 mod model_cmd;
@@ -49,6 +50,8 @@ enum Command {
     Plan(plan_cmd::PlanArgs),
     /// Run the whole pipeline (service + simulator) on a built-in scenario and show the result.
     Demo(demo_cmd::DemoArgs),
+    /// Reproduce the paper's studies (hot-spot, relocation, redundant arm): tables, pictures.
+    Experiments(experiments_cmd::ExperimentsArgs),
     /// Stream joint commands into a running pipeline at a fixed rate.
     #[command(name = "command")]
     Stream(command_cmd::CommandArgs),
@@ -77,6 +80,7 @@ fn main() -> std::process::ExitCode {
         Command::Plan(a) => plan_cmd::run(a),
         Command::Stream(a) => command_cmd::run(a),
         Command::Demo(a) => demo_cmd::run(a),
+        Command::Experiments(a) => experiments_cmd::run(a),
         Command::Monitor(a) => monitor_cmd::run(a),
         Command::Status(a) => status_cmd::run(a),
     };
