@@ -18,13 +18,13 @@
 //! nearly still, so they agree to a few per cent, not exactly.
 
 use anyhow::{Context, ensure};
+use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;
 use edm_plan::Trajectory;
-use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_plan::metrics::simpson;
-use nalgebra::Vector3;
 use edm_simulation::control::jets::G0_M_S2;
 use edm_simulation::{ControlMode, JointCommand, SimConfig, Simulator};
+use nalgebra::Vector3;
 use serde::Serialize;
 
 /// Settling time after the motion (s): the jets null what is left.
