@@ -111,23 +111,24 @@ pub fn run(model: &Model, out: &Path) -> anyhow::Result<RedundantStudy> {
             )?,
         ],
     )?;
+    let grams = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<f64>>();
     time_series(
         &out.join("fig16_fuel_rate_table2.png"),
         "Rate of attitude-jet fuel, Table 2 arm, 2 s half-sine (cf. Fig. 16)",
-        "time (s)",
-        "rotational propellant flow (kg/s)",
+        "time (s); the motion ends at 2 s, the jets settle after",
+        "rotational propellant flow (g/s)",
         &[
             (
                 "arbitrary path",
                 ROTATIONAL,
                 &arbitrary.fuel.t_s,
-                &arbitrary.fuel.rotational_rate_kg_s,
+                &grams(&arbitrary.fuel.rotational_rate_kg_s),
             ),
             (
                 "zero-disturbance path",
                 SECOND_CURVE,
                 &zero.fuel.t_s,
-                &zero.fuel.rotational_rate_kg_s,
+                &grams(&zero.fuel.rotational_rate_kg_s),
             ),
         ],
     )?;
