@@ -5,7 +5,7 @@ use multiversion::multiversion;
 use multiversion::target::match_target;
 use nalgebra::{Matrix3, Vector3};
 
-use crate::arith::{Fma, Fused, Separate, axpy, cross, dot, lin2, mm, mv};
+use crate::arith::{Fma, Fused, Separate, axpy, cross, dot, lin2, mm, mv, sin_cos};
 use crate::error::{KernelError, check_vector};
 use crate::spatial::{Placement, SpatialInertia, Twist};
 use crate::workspace::{JointConstants, Workspace};
@@ -38,7 +38,7 @@ fn place<F: Fma>(
     qj: f64,
 ) -> (Placement, Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
     let local = if rotational {
-        let (s, co) = qj.sin_cos();
+        let (s, co) = sin_cos::<F>(qj);
         Placement {
             rot: lin2::<F>(co, &c.cos_term, s, &c.sin_term, &c.const_term),
             pos: c.origin_pos,

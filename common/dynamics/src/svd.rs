@@ -128,8 +128,7 @@ impl SvdWorkspace {
         // Sort by column norm, descending.
         let norm = |c: &[f64; 3]| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
         let norms = [norm(&rows[0]), norm(&rows[1]), norm(&rows[2])];
-        let mut order = [0usize, 1, 2];
-        order[..k].sort_by(|&a, &b| norms[b].total_cmp(&norms[a]));
+        let order = descending_order(&norms, k);
         self.sigma = [0.0; 3];
         self.v = Matrix3::zeros();
         self.left = Matrix3::zeros();
@@ -173,6 +172,23 @@ impl SvdWorkspace {
         );
         Ok(())
     }
+}
+
+/// The indices of the first `k ≤ 3` entries of `norms`, largest first (a three-comparison
+/// sorting network: the general sort is an out-of-line call on the per-cycle path). Ties
+/// keep their order.
+#[inline(always)]
+fn descending_order(norms: &[f64; 3], k: usize) -> [usize; 3] {
+    let mut order = [0usize, 1, 2];
+    let mut sort_pair = |a: usize, b: usize| {
+        if b < k && norms[order[b]] > norms[order[a]] {
+            order.swap(a, b);
+        }
+    };
+    sort_pair(0, 1);
+    sort_pair(1, 2);
+    sort_pair(0, 1);
+    order
 }
 
 /// Householder QR with column pivoting of the n×3 column-major `a`: at step j the remaining
@@ -316,4 +332,26 @@ fn jacobi_orthogonalize_columns<F: Fma>(
         }
     }
     Err(KernelError::SvdDidNotConverge { sweeps: MAX_SWEEPS })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::descending_order;
+
+    #[test]
+    fn the_sorting_network_orders_like_a_stable_sort() {
+        let values = [0.0_f64, 1.0, 2.0];
+        for a in values {
+            for b in values {
+                for c in values {
+                    let norms = [a, b, c];
+                    for k in 1..=3 {
+                        let mut want = [0usize, 1, 2];
+                        want[..k].sort_by(|&x, &y| norms[y].total_cmp(&norms[x]));
+                        assert_eq!(descending_order(&norms, k), want, "{norms:?}, k = {k}");
+                    }
+                }
+            }
+        }
+    }
 }
