@@ -63,13 +63,7 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    edm_process::init_logging("warn");
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(c) => model_cmd::run(c),
@@ -84,13 +78,7 @@ fn main() -> std::process::ExitCode {
         Command::Monitor(a) => monitor_cmd::run(a),
         Command::Status(a) => status_cmd::run(a),
     };
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    edm_process::exit_code("edm", result)
 }
 
 /// Loads a model by path or built-in name, reporting its warnings.

@@ -6,7 +6,6 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Parser;
 use edm_disturbance::{RunOptions, ServiceConfig, run};
-use edm_ipc::IpcSettings;
 
 /// The disturbance service: reads joint commands (q, q̇, q̈) from iceoryx2 shared memory,
 /// computes the disturbance matrix Z2, its singular values and null space and the
@@ -39,12 +38,8 @@ struct Args {
     /// Override the timer wait: waitset or timerfd.
     #[arg(long)]
     wait: Option<String>,
-    /// iceoryx2 file prefix (isolates /dev/shm); default from the config or EDM_IPC_PREFIX.
-    #[arg(long)]
-    ipc_prefix: Option<String>,
-    /// iceoryx2 root path; default from the config or EDM_IPC_ROOT.
-    #[arg(long)]
-    ipc_root: Option<PathBuf>,
+    #[command(flatten)]
+    ipc: edm_process::IpcDomainArgs,
     /// Write run statistics (cycles, slips, execution-time percentiles, resident memory) as
     /// JSON here at exit.
     #[arg(long)]
@@ -52,21 +47,8 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    match run_service(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            tracing::error!("{e:#}");
-            eprintln!("edm-disturbance: error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    edm_process::init_logging("info");
+    edm_process::exit_code("edm-disturbance", run_service(Args::parse()))
 }
 
 fn run_service(args: Args) -> anyhow::Result<()> {
@@ -87,14 +69,7 @@ fn run_service(args: Args) -> anyhow::Result<()> {
         }
     };
     let config = text;
-    let mut builder = IpcSettings::builder().env_overrides()?;
-    if let Some(p) = &args.ipc_prefix {
-        builder = builder.prefix(p.clone());
-    }
-    if let Some(r) = &args.ipc_root {
-        builder = builder.root_path(r.clone());
-    }
-    let settings = builder.build().context("iceoryx2 settings")?;
+    let settings = args.ipc.settings()?;
     tracing::info!("{}", config.summary());
     tracing::info!(
         "model {} ({} joints), prefix {}, iceoryx2 {:?} prefix {} root {}",
@@ -111,9 +86,7 @@ fn run_service(args: Args) -> anyhow::Result<()> {
     };
     let summary = run(loaded.model, &config, &settings, &options);
     // The node is gone; the last process of a domain also removes iceoryx2's node counter.
-    if let Err(e) = edm_ipc::release_domain_if_unused(&settings) {
-        tracing::debug!("releasing the iceoryx2 domain: {e}");
-    }
+    edm_process::release_domain(&settings);
     let summary = summary?;
     tracing::info!(
         "stopped after {} cycles ({} slips), execution time p50 {} ns p99 {} ns max {} ns",

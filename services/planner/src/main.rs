@@ -1,11 +1,9 @@
 //! `edm-planner`: the planning process.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Parser;
-use edm_ipc::IpcSettings;
 use edm_planner::{RunOptions, run};
 
 /// The planner: answers plan requests (straight, hot-spot, relocate, zero-disturbance) over
@@ -29,30 +27,13 @@ struct Args {
     /// Stream and sample rate when a request gives none (Hz).
     #[arg(long, default_value_t = edm_planner::runner::DEFAULT_RATE_HZ)]
     rate: f64,
-    /// iceoryx2 file prefix (isolates /dev/shm); default from the config or EDM_IPC_PREFIX.
-    #[arg(long)]
-    ipc_prefix: Option<String>,
-    /// iceoryx2 root path; default from the config or EDM_IPC_ROOT.
-    #[arg(long)]
-    ipc_root: Option<PathBuf>,
+    #[command(flatten)]
+    ipc: edm_process::IpcDomainArgs,
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    match run_service(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            tracing::error!("{e:#}");
-            eprintln!("edm-planner: error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    edm_process::init_logging("info");
+    edm_process::exit_code("edm-planner", run_service(Args::parse()))
 }
 
 fn run_service(args: Args) -> anyhow::Result<()> {
@@ -67,14 +48,7 @@ fn run_service(args: Args) -> anyhow::Result<()> {
     for w in &loaded.warnings {
         tracing::warn!("{w}");
     }
-    let mut builder = IpcSettings::builder().env_overrides()?;
-    if let Some(p) = &args.ipc_prefix {
-        builder = builder.prefix(p.clone());
-    }
-    if let Some(r) = &args.ipc_root {
-        builder = builder.root_path(r.clone());
-    }
-    let settings = builder.build().context("iceoryx2 settings")?;
+    let settings = args.ipc.settings()?;
     tracing::info!(
         "model {} ({} joints), prefix {}, iceoryx2 {:?} prefix {} root {}",
         loaded.model.name(),
@@ -90,9 +64,7 @@ fn run_service(args: Args) -> anyhow::Result<()> {
     };
     let summary = run(loaded.model, &settings, &options);
     // The node is gone; the last process of a domain also removes iceoryx2's node counter.
-    if let Err(e) = edm_ipc::release_domain_if_unused(&settings) {
-        tracing::debug!("releasing the iceoryx2 domain: {e}");
-    }
+    edm_process::release_domain(&settings);
     let s = summary?;
     tracing::info!(
         "stopped after {} requests ({} planned, {} failed), {} commands in {} streams ({} \

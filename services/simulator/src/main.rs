@@ -5,7 +5,6 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
-use edm_ipc::IpcSettings;
 use edm_simulation::{ArmMode, ControlMode, Feedforward, SimConfig};
 use edm_simulator::{CoreOptions, Mode, RunOptions, StartPolicy, TimeoutAction, run};
 
@@ -74,12 +73,8 @@ struct Args {
     /// Real time: start stepping at the first joint command, or now (arm at q = 0).
     #[arg(long, value_enum, default_value_t = StartArg::OnCommand)]
     start: StartArg,
-    /// iceoryx2 file prefix (isolates /dev/shm); default from the config or EDM_IPC_PREFIX.
-    #[arg(long)]
-    ipc_prefix: Option<String>,
-    /// iceoryx2 root path; default from the config or EDM_IPC_ROOT.
-    #[arg(long)]
-    ipc_root: Option<PathBuf>,
+    #[command(flatten)]
+    ipc: edm_process::IpcDomainArgs,
     /// Write the run summary (counters, step time, lag and wait percentiles) as JSON here at
     /// exit.
     #[arg(long)]
@@ -133,21 +128,8 @@ enum StartArg {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    match run_process(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            tracing::error!("{e:#}");
-            eprintln!("edm-sim: error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    edm_process::init_logging("info");
+    edm_process::exit_code("edm-sim", run_process(Args::parse()))
 }
 
 fn milliseconds(name: &str, ms: f64) -> anyhow::Result<u64> {
@@ -218,14 +200,7 @@ fn run_process(args: Args) -> anyhow::Result<()> {
         tracing::warn!("{w}");
     }
     let config = sim_config(&args).context("the simulator config")?;
-    let mut builder = IpcSettings::builder().env_overrides()?;
-    if let Some(p) = &args.ipc_prefix {
-        builder = builder.prefix(p.clone());
-    }
-    if let Some(r) = &args.ipc_root {
-        builder = builder.root_path(r.clone());
-    }
-    let settings = builder.build().context("iceoryx2 settings")?;
+    let settings = args.ipc.settings()?;
     let options = RunOptions {
         prefix: args.prefix.clone(),
         mode: match args.mode {
@@ -304,9 +279,7 @@ fn run_process(args: Args) -> anyhow::Result<()> {
     );
     let summary = run(loaded.model, &config, &settings, &options);
     // The node is gone; the last process of a domain also removes iceoryx2's node counter.
-    if let Err(e) = edm_ipc::release_domain_if_unused(&settings) {
-        tracing::debug!("releasing the iceoryx2 domain: {e}");
-    }
+    edm_process::release_domain(&settings);
     let s = summary?;
     let c = &s.counters;
     tracing::info!(
