@@ -258,6 +258,11 @@ fn lockstep_run(name: &str, stream: Stream, service: bool, sim_args: &[&str]) ->
             );
         };
         assert_eq!(s.step, k, "lockstep: one step per command");
+        assert_eq!(
+            (s.commands_accepted, s.command_sequence),
+            (k, k),
+            "the state names the command it is the result of"
+        );
         assert!((s.sim_time_s - k as f64 * DT).abs() < 1e-9);
         assert_eq!(s.lag_ns, 0);
         let s0 = *first.get_or_insert(s);

@@ -119,6 +119,8 @@ pub(crate) fn sim_json(s: &SimState) -> Value {
         "topic": "sim_state",
         "sim_time_s": s.sim_time_s,
         "step": s.step,
+        "commands_accepted": s.commands_accepted,
+        "command_sequence": s.command_sequence,
         "lag_ns": s.lag_ns,
         "attitude_wxyz": s.attitude_wxyz,
         "position_n_m": s.position_n_m,

@@ -320,10 +320,15 @@ const _: () = assert!(REJECTION_REASONS <= 8);
 /// The simulated system's state.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("edm::SimState::v1")]
+#[type_name("edm::SimState::v2")]
 pub struct SimState {
     pub stamp_ns: u64,
     pub step: u64,
+    /// Joint commands accepted so far; 0: none yet (then `command_sequence` means nothing).
+    pub commands_accepted: u64,
+    /// Sequence number of the last accepted joint command: in lockstep, the command this
+    /// state is the result of.
+    pub command_sequence: u64,
     /// Simulated time (s).
     pub sim_time_s: f64,
     /// How far behind the wall clock the simulation runs in real-time mode (ns); 0 in lockstep.
@@ -356,6 +361,8 @@ impl SimState {
     pub const ZERO: SimState = SimState {
         stamp_ns: 0,
         step: 0,
+        commands_accepted: 0,
+        command_sequence: 0,
         sim_time_s: 0.0,
         lag_ns: 0,
         attitude_wxyz: [1.0, 0.0, 0.0, 0.0],
@@ -509,7 +516,7 @@ mod tests {
         assert_eq!(size_of::<Health>(), 8 * 17 + 16);
         assert_eq!(
             size_of::<SimState>(),
-            32 + 8 * (4 + 9) + 8 + 8 * (2 * J + 2 * W + 9)
+            48 + 8 * (4 + 9) + 8 + 8 * (2 * J + 2 * W + 9)
         );
         assert_eq!(size_of::<WheelTelemetry>(), 16 + 16 * W);
         for align in [

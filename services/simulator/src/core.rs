@@ -158,6 +158,9 @@ pub struct SimCore {
     uses_wheel_commands: bool,
     prescribed: bool,
     last_sequence: Option<u64>,
+    /// The sequence of the last accepted command, kept across commander changes (for the
+    /// state message).
+    last_accepted_sequence: u64,
     /// Wheel commands by `command_sequence % RING` (lockstep), feedforward ones only.
     ring: Vec<Slot>,
     newest_feedforward: Option<u64>,
@@ -212,6 +215,7 @@ impl SimCore {
             wheel_count,
             uses_wheel_commands,
             last_sequence: None,
+            last_accepted_sequence: 0,
             ring: vec![
                 Slot {
                     used: false,
@@ -288,6 +292,7 @@ impl SimCore {
             Ok(()) => {
                 self.counters.commands_accepted += 1;
                 self.last_sequence = Some(cmd.sequence);
+                self.last_accepted_sequence = cmd.sequence;
                 self.last_accept_ns = Some(now_ns);
                 if self.holding {
                     self.holding = false;
@@ -589,6 +594,8 @@ impl SimCore {
         let (n, w) = (self.dof, self.wheel_count);
         m.stamp_ns = stamp_ns;
         m.step = self.sim.steps();
+        m.commands_accepted = self.counters.commands_accepted;
+        m.command_sequence = self.last_accepted_sequence;
         m.sim_time_s = s.time_s;
         m.lag_ns = lag_ns;
         m.attitude_wxyz = s.attitude_wxyz;
