@@ -240,6 +240,9 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     }
     match args.format {
         Format::Json => {
+            for e in &metrics.limit_excesses {
+                tracing::warn!("the trajectory exceeds a joint limit: {e}");
+            }
             let out = json!({
                 "model": model.name(),
                 "method": format!("{:?}", args.method),
@@ -248,7 +251,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 "metrics": metrics,
                 "report": report,
                 "goal_ee_n": [goal_n.x, goal_n.y, goal_n.z],
-                "units": {"t": "s", "q": "rad (m for prismatic joints)", "rotational_disturbance_rad": "rad", "peak_omega_rad_s": "rad/s", "peak_wheel_torque_nm": "N·m", "peak_wheel_momentum_nms": "N·m·s", "ee_error_m": "m"},
+                "units": {"t": "s", "q": "rad (m for prismatic joints)", "rotational_disturbance_rad": "rad", "peak_omega_rad_s": "rad/s", "peak_wheel_torque_nm": "N·m", "peak_wheel_momentum_nms": "N·m·s", "ee_error_m": "m", "peak_joint_speed": "rad/s (m/s)", "peak_joint_acceleration": "rad/s² (m/s²)"},
             });
             println!("{}", serde_json::to_string_pretty(&out)?);
         }
@@ -273,6 +276,18 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 "  joint path length: {:.6} rad; end-effector error {:.3e} m",
                 metrics.path_length_rad, ee_error
             );
+            println!(
+                "  peak joint speed {:.4} rad/s, acceleration {:.4} rad/s²",
+                metrics.peak_joint_speed, metrics.peak_joint_acceleration
+            );
+            if metrics.limit_excesses.is_empty() {
+                println!(
+                    "  joint limits: within the model's position, velocity and acceleration limits"
+                );
+            }
+            for e in &metrics.limit_excesses {
+                println!("  joint limits EXCEEDED: {e}");
+            }
             println!("  fuel: needs the simulator's lockstep mode");
             if report != json!({}) {
                 println!("  report: {report}");

@@ -29,6 +29,46 @@ pub struct FuelMetrics {
     pub translational: f64,
 }
 
+/// Which joint limit of the model a trajectory exceeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitKind {
+    /// Position (rad or m), outside `[lower, upper]`.
+    Position,
+    /// `|q̇|` (rad/s or m/s).
+    Velocity,
+    /// `|q̈|` (rad/s² or m/s²).
+    Acceleration,
+}
+
+/// The worst excess of one limit of one joint over the trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LimitExcess {
+    pub joint: String,
+    pub kind: LimitKind,
+    /// The value at its worst (signed for positions, a magnitude for rates).
+    pub value: f64,
+    /// The limit it breaks (the bound on that side for positions).
+    pub limit: f64,
+    /// When it is worst (s).
+    pub t_s: f64,
+}
+
+impl std::fmt::Display for LimitExcess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = match self.kind {
+            LimitKind::Position => "position",
+            LimitKind::Velocity => "|velocity|",
+            LimitKind::Acceleration => "|acceleration|",
+        };
+        write!(
+            f,
+            "joint {} {what} {:.4} beyond its limit {:.4} (at t = {:.3} s)",
+            self.joint, self.value, self.limit, self.t_s
+        )
+    }
+}
+
 /// Metrics of one trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
@@ -45,8 +85,67 @@ pub struct Metrics {
     pub duration_s: f64,
     /// Distance of the end effector from its goal at the end (m), when there is one.
     pub ee_error_m: Option<f64>,
+    /// Largest `|q̇_j|` over joints and samples (rad/s or m/s).
+    pub peak_joint_speed: f64,
+    /// Largest `|q̈_j|` over joints and samples (rad/s² or m/s²).
+    pub peak_joint_acceleration: f64,
+    /// The model's joint limits (position, velocity, acceleration) the trajectory exceeds,
+    /// the worst sample of each; empty when it stays within them. A disturbance service
+    /// checking the same limits would reject the commands there.
+    pub limit_excesses: Vec<LimitExcess>,
     /// Filled by the simulator's lockstep mode; `None` here.
     pub fuel: Option<FuelMetrics>,
+}
+
+/// The worst excess of every joint limit of `model` over `traj` (a relative margin of 1e-9
+/// absorbs rounding at a limit the path touches exactly).
+pub fn limit_excesses(model: &Model, traj: &Trajectory) -> Vec<LimitExcess> {
+    let mut out = Vec::new();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let limits = &joint.limits;
+        let mut worst = |kind: LimitKind, excess_of: &dyn Fn(usize) -> Option<(f64, f64, f64)>| {
+            // excess_of(k) = (how far beyond, value, limit) when beyond
+            let found = (0..traj.len())
+                .filter_map(|k| excess_of(k).map(|e| (k, e)))
+                .reduce(|a, b| if b.1.0 > a.1.0 { b } else { a }); // the first worst
+            if let Some((k, (_, value, limit))) = found {
+                out.push(LimitExcess {
+                    joint: joint.name.clone(),
+                    kind,
+                    value,
+                    limit,
+                    t_s: traj.t[k],
+                });
+            }
+        };
+        let beyond = |value: f64, limit: f64| value.abs() > limit * (1.0 + 1e-9);
+        if let Some((lo, hi)) = limits.position {
+            let tol = 1e-9 * (hi - lo).abs().max(1.0);
+            worst(LimitKind::Position, &|k| {
+                let q = traj.q[k][j];
+                if q < lo - tol {
+                    Some((lo - q, q, lo))
+                } else if q > hi + tol {
+                    Some((q - hi, q, hi))
+                } else {
+                    None
+                }
+            });
+        }
+        if let Some(v) = limits.velocity {
+            worst(LimitKind::Velocity, &|k| {
+                let x = traj.qd[k][j].abs();
+                beyond(x, v).then_some((x - v, x, v))
+            });
+        }
+        if let Some(a) = limits.acceleration {
+            worst(LimitKind::Acceleration, &|k| {
+                let x = traj.qdd[k][j].abs();
+                beyond(x, a).then_some((x - a, x, a))
+            });
+        }
+    }
+    out
 }
 
 /// The wheel terms at every sample.
@@ -108,6 +207,11 @@ pub fn compute_metrics(
         .map(|qd| qd.iter().map(|v| v * v).sum::<f64>().sqrt())
         .collect();
     let peak = |f: &dyn Fn(&WheelSample) -> f64| hist.iter().map(f).fold(0.0, f64::max);
+    let largest = |rows: &[Vec<f64>]| {
+        rows.iter()
+            .flat_map(|r| r.iter().map(|v| v.abs()))
+            .fold(0.0, f64::max)
+    };
     Ok(Metrics {
         rotational_disturbance_rad: simpson(&traj.t, &omega),
         peak_omega_rad_s: omega.iter().copied().fold(0.0, f64::max),
@@ -116,6 +220,9 @@ pub fn compute_metrics(
         path_length_rad: simpson(&traj.t, &speed),
         duration_s: traj.duration(),
         ee_error_m,
+        peak_joint_speed: largest(&traj.qd),
+        peak_joint_acceleration: largest(&traj.qdd),
+        limit_excesses: limit_excesses(model, traj),
         fuel: None,
     })
 }

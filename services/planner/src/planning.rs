@@ -205,6 +205,13 @@ impl Planner {
             None
         };
         let metrics = compute_metrics(model, &trajectory, ee_error)?;
+        let summary = match metrics.limit_excesses.first() {
+            None => summary,
+            Some(worst) => format!(
+                "{summary}; EXCEEDS {} joint limit(s), e.g. {worst}",
+                metrics.limit_excesses.len()
+            ),
+        };
         Ok(Planned {
             trajectory,
             metrics,
