@@ -10,6 +10,11 @@
 //! 2. The grid path, resampled to a few waypoints by arc length, becomes a natural cubic
 //!    spline (C², so that wheel torques stay finite); a pattern search moves the interior
 //!    waypoints while the exact `J` of the spline (composite Simpson) decreases.
+//!    The spline must stay in the search box (by default the joint limits). The cool band
+//!    of a planar arm is the folded arm, at the elbow's limit, so a spline through waypoints
+//!    along it overshoots: the interior waypoints are then pulled inside the box by a
+//!    growing margin (1 mrad … 0.3 rad) until the spline, checked densely, stays in it; one
+//!    that cannot is not returned.
 //! 3. The result is compared with the straight line by the same `J`; the better one is
 //!    returned, and the report says which. (Since the straight line is the shortest, a lower
 //!    `J` also means a lower disturbance.)
@@ -78,6 +83,9 @@ pub struct HotSpotReport {
     pub grid_resolution: usize,
     /// The refined spline's waypoints (rad).
     pub waypoints: Vec<Vec<f64>>,
+    /// Whether the refined spline stays in the search box (else the straight line is
+    /// returned).
+    pub searched_within_box: bool,
 }
 
 /// The returned path.
@@ -124,9 +132,42 @@ struct CostEval<'m> {
     model: &'m Model,
     ws: Workspace,
     lambda: f64,
+    /// The search box per joint (rad or m).
+    ranges: Vec<(f64, f64)>,
 }
 
 impl CostEval<'_> {
+    /// How far `q` lies outside the search box shrunk by `inset` on every side (sum over
+    /// joints, rad or m; 0 inside).
+    fn outside(&self, q: &[f64], inset: f64) -> f64 {
+        q.iter()
+            .zip(&self.ranges)
+            .map(|(&x, &(lo, hi))| (lo + inset - x).max(0.0) + (x - hi + inset).max(0.0))
+            .sum()
+    }
+
+    /// How far a spline leaves the box; 0 proves it stays inside. Sampled `per_knot` times
+    /// per span against the box shrunk by `max|q''| h²/8` — the most a function with that
+    /// curvature can bulge between samples `h` apart (`q''` is linear in a span, so its
+    /// largest magnitude is at a knot).
+    fn largest_outside(&self, sp: &SplinePath, per_knot: usize) -> f64 {
+        let knots = knots_of(sp);
+        let mut worst = 0.0_f64;
+        for k in 0..knots.len() - 1 {
+            let curvature = [knots[k], knots[k + 1]]
+                .iter()
+                .flat_map(|&s| sp.eval(s).ddq)
+                .fold(0.0_f64, |a, v| a.max(v.abs()));
+            let h = (knots[k + 1] - knots[k]) / per_knot as f64;
+            let slack = curvature * h * h / 8.0;
+            for i in 0..=per_knot {
+                let s = knots[k] + h * i as f64;
+                worst = worst.max(self.outside(&sp.eval(s).q, slack));
+            }
+        }
+        worst
+    }
+
     /// `|Z2(q) v|` (rad per unit of the path parameter).
     fn rate(&mut self, q: &[f64], v: &[f64]) -> Result<f64, PlanError> {
         disturbance_matrix(self.model, &mut self.ws, q)?;
@@ -138,13 +179,10 @@ impl CostEval<'_> {
         Ok((w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt())
     }
 
-    /// `(∫|Z2 q'| ds, J)` of a spline, composite Simpson with `per_knot` intervals per knot span.
+    /// `(∫|Z2 q'| ds, J)` of a spline, composite Simpson with `per_knot` intervals per knot
+    /// span.
     fn spline(&mut self, sp: &SplinePath, per_knot: usize) -> Result<(f64, f64), PlanError> {
-        let w = sp.waypoints();
-        let mut knots = vec![0.0];
-        for k in 1..w.len() {
-            knots.push(knots[k - 1] + dist(&w[k - 1], &w[k]));
-        }
+        let knots = knots_of(sp);
         let (mut d, mut l) = (0.0, 0.0);
         for k in 0..knots.len() - 1 {
             let (a, b) = (knots[k], knots[k + 1]);
@@ -194,6 +232,91 @@ impl CostEval<'_> {
         }
         Ok((d, d + self.lambda * l))
     }
+}
+
+/// Spline samples per knot span for the cost (Simpson) and for the box checks (both
+/// rigorous, see [`CostEval::largest_outside`]): while searching and, less conservative, for
+/// a spline about to be searched from.
+const PER_KNOT: usize = 8;
+const BOX_CHECK_PER_KNOT: usize = 16;
+const DENSE_PER_KNOT: usize = 64;
+
+/// The refined path so far: waypoints, their spline (if they make one) and its cost.
+struct Refined {
+    waypoints: Vec<Vec<f64>>,
+    spline: Option<SplinePath>,
+    /// `(∫|Z2 dq|, J)`
+    cost: (f64, f64),
+}
+
+impl Refined {
+    fn new(eval: &mut CostEval<'_>, waypoints: Vec<Vec<f64>>) -> Result<Refined, PlanError> {
+        let spline = SplinePath::new(&waypoints);
+        let cost = match &spline {
+            Some(sp) => eval.spline(sp, PER_KNOT)?,
+            None => (f64::INFINITY, f64::INFINITY),
+        };
+        Ok(Refined {
+            waypoints,
+            spline,
+            cost,
+        })
+    }
+
+    /// Whether the spline provably stays in the search box (checked densely).
+    fn within_box(&self, eval: &CostEval<'_>) -> bool {
+        self.spline
+            .as_ref()
+            .is_some_and(|sp| eval.largest_outside(sp, DENSE_PER_KNOT) == 0.0)
+    }
+
+    /// Moves each interior waypoint by ±`delta` along each joint while `J` decreases, the
+    /// step halving every sweep; with `in_box`, only to splines that stay in the box.
+    fn pattern_search(
+        &mut self,
+        eval: &mut CostEval<'_>,
+        mut delta: f64,
+        sweeps: usize,
+        in_box: bool,
+    ) -> Result<(), PlanError> {
+        let m = self.waypoints.len();
+        let n = self.waypoints.first().map_or(0, Vec::len);
+        for _ in 0..sweeps {
+            for k in 1..m.saturating_sub(1) {
+                for j in 0..n {
+                    for sign in [1.0, -1.0] {
+                        let mut trial = self.waypoints.clone();
+                        trial[k][j] += sign * delta;
+                        let Some(sp) = SplinePath::new(&trial) else {
+                            continue;
+                        };
+                        if in_box && eval.largest_outside(&sp, BOX_CHECK_PER_KNOT) > 0.0 {
+                            continue;
+                        }
+                        let c = eval.spline(&sp, PER_KNOT)?;
+                        if c.1 < self.cost.1 {
+                            self.cost = c;
+                            self.waypoints = trial;
+                            self.spline = Some(sp);
+                            break;
+                        }
+                    }
+                }
+            }
+            delta *= 0.5;
+        }
+        Ok(())
+    }
+}
+
+/// The spline's knots: cumulative chord lengths of its waypoints.
+fn knots_of(sp: &SplinePath) -> Vec<f64> {
+    let w = sp.waypoints();
+    let mut knots = vec![0.0];
+    for k in 1..w.len() {
+        knots.push(knots[k - 1] + dist(&w[k - 1], &w[k]));
+    }
+    knots
 }
 
 fn gcd(a: i64, b: i64) -> i64 {
@@ -414,42 +537,39 @@ pub fn hot_spot_path(
     waypoints[0] = from.to_vec();
     waypoints[m - 1] = to.to_vec();
 
-    // Pattern search on the spline's exact cost.
+    // Pattern search on the spline's exact cost, then inside the box if it left it.
     let mut eval = CostEval {
         model,
         ws: Workspace::new(model),
         lambda,
+        ranges: ranges.clone(),
     };
-    const PER_KNOT: usize = 8;
-    let mut current = SplinePath::new(&waypoints);
-    let mut cost = match &current {
-        Some(sp) => eval.spline(sp, PER_KNOT)?,
-        None => (f64::INFINITY, f64::INFINITY),
-    };
-    let mut delta = 2.0 * step.iter().copied().fold(0.0, f64::max);
-    for _ in 0..opts.sweeps {
-        for k in 1..m.saturating_sub(1) {
-            for j in 0..n {
-                for sign in [1.0, -1.0] {
-                    let mut trial = waypoints.clone();
-                    trial[k][j] += sign * delta;
-                    if let Some(sp) = SplinePath::new(&trial) {
-                        let c = eval.spline(&sp, PER_KNOT)?;
-                        if c.1 < cost.1 {
-                            cost = c;
-                            waypoints = trial;
-                            current = Some(sp);
-                            break;
-                        }
-                    }
-                }
+    let delta = 2.0 * step.iter().copied().fold(0.0, f64::max);
+    let mut refined = Refined::new(&mut eval, waypoints)?;
+    refined.pattern_search(&mut eval, delta, opts.sweeps, false)?;
+    let mut within_box = refined.within_box(&eval);
+    // Pull the interior waypoints inside by a growing margin, then search again inside.
+    for margin in [1e-3_f64, 3e-3, 1e-2, 3e-2, 0.1, 0.3] {
+        if within_box || refined.spline.is_none() {
+            break;
+        }
+        let mut pulled = refined.waypoints.clone();
+        for w in pulled.iter_mut().take(m - 1).skip(1) {
+            for (x, &(lo, hi)) in w.iter_mut().zip(&ranges) {
+                let inset = margin.min(0.25 * (hi - lo));
+                *x = x.clamp(lo + inset, hi - inset);
             }
         }
-        delta *= 0.5;
+        let candidate = Refined::new(&mut eval, pulled)?;
+        if candidate.within_box(&eval) {
+            refined = candidate;
+            refined.pattern_search(&mut eval, delta, opts.sweeps, true)?;
+            within_box = true;
+        }
     }
-
+    let (waypoints, current, cost) = (refined.waypoints, refined.spline, refined.cost);
     let straight_cost = eval.straight(from, to, 64)?;
-    let searched_better = current.is_some() && cost.1 < straight_cost.1 * (1.0 - 1e-4);
+    let searched_better = within_box && cost.1 < straight_cost.1 * (1.0 - 1e-4);
     let report = HotSpotReport {
         chosen: if searched_better {
             HotSpotChoice::Searched
@@ -464,6 +584,7 @@ pub fn hot_spot_path(
         grid_cost: best[goal],
         grid_resolution: res,
         waypoints: waypoints.clone(),
+        searched_within_box: within_box,
     };
     let path = match current {
         Some(sp) if searched_better => HotSpotPath::Searched(sp),

@@ -252,6 +252,18 @@ fn relocation_puts_the_goal_on_the_start_line_table1() {
 fn disturbance_of(m: &Model, path: &mut dyn edm_plan::path::JointPath) -> f64 {
     let traj =
         time_parameterize(path, timing(1.0, Profile::ConstantAcceleration), names(m)).unwrap();
+    // Every sample within the joints' position limits (the search box of the hot-spot method).
+    for (k, q) in traj.q.iter().enumerate() {
+        for (joint, &x) in m.joints().iter().zip(q) {
+            let (lo, hi) = joint.limits.position.unwrap();
+            assert!(
+                (lo..=hi).contains(&x),
+                "{} = {x} at t = {} s is outside [{lo}, {hi}]",
+                joint.name,
+                traj.t[k]
+            );
+        }
+    }
     rate_disturbance(m, &traj)
 }
 
