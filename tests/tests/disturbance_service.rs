@@ -564,3 +564,69 @@ fn wheel_limits_clip_name_the_limit_and_warn_before_saturation() {
     );
     assert!(caution.margin > 0.0 && caution.margin <= 0.3 + 1e-9);
 }
+
+#[test]
+fn a_real_time_loop_runs_at_sched_fifo_with_locked_memory_or_says_why_not() {
+    let mut p = Pipeline::new("rt");
+    let text = config(&big_wheels()).replace("[limits]", "realtime_priority = 10\n[limits]");
+    let svc = start_service(&mut p, &text);
+    let node = p.node("rt-test");
+    let health: StreamSubscriber<Health> =
+        Bus::new(&node, &p.prefix).unwrap().subscriber().unwrap();
+    let mut ready = false;
+    assert!(
+        wait_until(10 * SECOND, || {
+            ready = ready || health.take_latest().unwrap().is_some();
+            ready || !p.process(svc).running()
+        }),
+        "neither running nor stopped"
+    );
+    if ready {
+        let pid = p.process(svc).pid();
+        // SAFETY: a plain query of another process's scheduling class.
+        let policy = unsafe { libc::sched_getscheduler(pid) };
+        assert_eq!(policy, libc::SCHED_FIFO, "the loop thread's class");
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+        let locked_kib: u64 = status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmLck:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+            .unwrap();
+        assert!(locked_kib > 0, "memory locked: {status}");
+        p.process(svc).signal(libc::SIGTERM);
+        assert_eq!(p.process(svc).wait(10 * SECOND), Some(0));
+        println!("SCHED_FIFO 10, {locked_kib} kB locked");
+    } else {
+        let code = p.process(svc).wait(SECOND);
+        let err = p.process(svc).stderr();
+        assert_ne!(code, Some(0));
+        assert!(
+            err.contains("CAP_SYS_NICE") || err.contains("CAP_IPC_LOCK"),
+            "the refusal says what is missing: {err}"
+        );
+        println!("not privileged here: {err}");
+    }
+
+    // Busy polling at a real-time priority is refused before anything runs.
+    let cfg = p.settings().root_path().join("busy.toml");
+    std::fs::write(&cfg, config(&big_wheels())).unwrap();
+    let prefix = format!("{}b", p.prefix);
+    let busy = p.spawn(
+        "edm-disturbance",
+        &[
+            "--model",
+            MODEL,
+            "--config",
+            cfg.to_str().unwrap(),
+            "--prefix",
+            &prefix,
+            "--mode",
+            "busy-poll",
+            "--rt-priority",
+            "5",
+        ],
+    );
+    let code = p.process(busy).wait(10 * SECOND);
+    assert_eq!(code, Some(1), "{}", p.process(busy).stderr());
+    assert!(p.process(busy).stderr().contains("starve"));
+}

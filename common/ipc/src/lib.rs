@@ -7,6 +7,7 @@
 //! - [`rpc`]: typed request-response with wake-ups;
 //! - [`timer`] and [`clock`]: a nanosecond timerfd for the real-time loop, `now_ns`;
 //! - [`shutdown`]: SIGINT/SIGTERM handling for service loops;
+//! - [`realtime`]: `SCHED_FIFO` and `mlockall` for a loop thread;
 //! - [`waitset`]: WaitSet creation;
 //! - [`cleanup`] and [`testing`]: listing/removing a domain's files, isolated test domains.
 //!
@@ -64,6 +65,7 @@
 pub mod cleanup;
 pub mod clock;
 pub mod node;
+pub mod realtime;
 pub mod rpc;
 pub mod settings;
 pub mod shutdown;
@@ -83,6 +85,7 @@ pub use node::{
     DeadNodeCleanup, IpcNode, NodeError, NodeInfo, NodeListError, NodeLiveness, cleanup_dead_nodes,
     list_nodes,
 };
+pub use realtime::{Realtime, RealtimeError, enter_realtime};
 pub use rpc::{
     PendingCall, RpcCallError, RpcClient, RpcCreateError, RpcServeError, RpcServer, RpcSettings,
 };

@@ -48,6 +48,8 @@ struct LoopFile {
     event_min_interval_ms: f64,
     housekeeping_interval_ms: f64,
     dead_node_cleanup_interval_ms: f64,
+    realtime_priority: i32,
+    lock_memory: bool,
 }
 
 impl Default for LoopFile {
@@ -61,6 +63,8 @@ impl Default for LoopFile {
             event_min_interval_ms: 200.0,
             housekeeping_interval_ms: 10.0,
             dead_node_cleanup_interval_ms: 250.0,
+            realtime_priority: 0,
+            lock_memory: true,
         }
     }
 }
@@ -168,6 +172,10 @@ pub struct LoopSettings {
     pub event_min_interval_ns: u64,
     pub housekeeping_interval_ns: u64,
     pub dead_node_cleanup_interval_ns: u64,
+    /// `SCHED_FIFO` priority of the loop thread (1–99); `None`: the ordinary scheduler.
+    pub realtime_priority: Option<i32>,
+    /// With a real-time priority: lock the process's memory (`mlockall`).
+    pub lock_memory: bool,
 }
 
 /// Validated limit-checking settings.
@@ -280,6 +288,18 @@ impl ServiceConfig {
                 "loop.dead_node_cleanup_interval_ms",
                 l.dead_node_cleanup_interval_ms,
             )?,
+            realtime_priority: match l.realtime_priority {
+                0 => None,
+                p if (1..=99).contains(&p) => Some(p),
+                p => {
+                    return Err(invalid(
+                        "loop.realtime_priority",
+                        f64::from(p),
+                        "must be 0 (off) or a SCHED_FIFO priority in 1..=99",
+                    ));
+                }
+            },
+            lock_memory: l.lock_memory,
         };
 
         for (key, v) in [
@@ -357,7 +377,7 @@ impl ServiceConfig {
         format!(
             "config {}: mode {:?}, period {} ns ({:.1} Hz), wait {:?}, stale timeout {} ms, \
              health every {} ms, events at most every {} ms, housekeeping every {} ms, \
-             dead-node cleanup every {} ms; limits: position {}, velocity {}, acceleration {} \
+             dead-node cleanup every {} ms, real-time {}; limits: position {}, velocity {}, acceleration {} \
              (default acceleration max {:?}); {} wheels [{}]; saturation caution {} warning {} \
              hysteresis {}",
             self.source,
@@ -370,6 +390,13 @@ impl ServiceConfig {
             l.event_min_interval_ns / 1_000_000,
             l.housekeeping_interval_ns / 1_000_000,
             l.dead_node_cleanup_interval_ns / 1_000_000,
+            match l.realtime_priority {
+                None => "off".to_owned(),
+                Some(p) => format!(
+                    "SCHED_FIFO {p}{}",
+                    if l.lock_memory { " + mlockall" } else { "" }
+                ),
+            },
             self.limits.check_position,
             self.limits.check_velocity,
             self.limits.check_acceleration,

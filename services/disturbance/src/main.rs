@@ -38,6 +38,11 @@ struct Args {
     /// Override the timer wait: waitset or timerfd.
     #[arg(long)]
     wait: Option<String>,
+    /// Run the loop thread at this SCHED_FIFO priority (1-99; 0: off) with the process's
+    /// memory locked — overrides loop.realtime_priority. Needs CAP_SYS_NICE and CAP_IPC_LOCK
+    /// (or root); refused with busy-poll.
+    #[arg(long)]
+    rt_priority: Option<i32>,
     #[command(flatten)]
     ipc: edm_process::IpcDomainArgs,
     /// Write run statistics (cycles, slips, execution-time percentiles, resident memory) as
@@ -115,6 +120,13 @@ fn override_config(config: &mut ServiceConfig, args: &Args) -> anyhow::Result<()
             "busy-poll" => edm_disturbance::config::LoopMode::BusyPoll,
             other => anyhow::bail!("--mode {other}: expected timer, on-command or busy-poll"),
         };
+    }
+    if let Some(p) = args.rt_priority {
+        anyhow::ensure!(
+            (0..=99).contains(&p),
+            "--rt-priority {p}: must be 0 (off) or a SCHED_FIFO priority in 1..=99"
+        );
+        l.realtime_priority = (p > 0).then_some(p);
     }
     if let Some(wait) = &args.wait {
         l.wait = match wait.as_str() {

@@ -49,6 +49,13 @@ pub enum ServiceError {
     Serve(#[from] RpcServeError),
     #[error("the WaitSet: {0}")]
     WaitSet(String),
+    #[error("making the loop real-time: {0}")]
+    Realtime(#[from] edm_ipc::RealtimeError),
+    #[error(
+        "busy-poll mode at a real-time priority would starve its core: use timer or on-command \
+         mode with loop.realtime_priority"
+    )]
+    BusyPollRealtime,
     #[error("statistics: {0}")]
     Stats(String),
     #[error("writing {path}: {source}")]
@@ -223,6 +230,32 @@ pub fn run(
         dead_nodes_cleaned.clone(),
         rss.clone(),
     );
+
+    // The loop thread only (the helper above keeps the ordinary scheduler).
+    if let Some(priority) = config.loop_settings.realtime_priority {
+        if config.loop_settings.mode == LoopMode::BusyPoll {
+            stop.store(true, Ordering::Relaxed);
+            let _ = helper.join();
+            return Err(ServiceError::BusyPollRealtime);
+        }
+        let rt = match edm_ipc::enter_realtime(priority, config.loop_settings.lock_memory) {
+            Ok(rt) => rt,
+            Err(e) => {
+                stop.store(true, Ordering::Relaxed);
+                let _ = helper.join();
+                return Err(e.into());
+            }
+        };
+        tracing::info!(
+            "loop thread at SCHED_FIFO priority {}{}",
+            rt.priority,
+            if rt.memory_locked {
+                ", memory locked"
+            } else {
+                ""
+            }
+        );
+    }
 
     let mut state = Loop {
         config,
