@@ -2,7 +2,8 @@
 //!
 //! - [`settings`]: the iceoryx2 config, loaded explicitly (embedded `configs/iceoryx2.toml`
 //!   or a given file) with prefix / root-path overrides for isolated domains;
-//! - [`node`]: nodes, dead-node cleanup, node listing;
+//! - [`node`]: nodes, dead-node cleanup, node listing; [`janitor`]: the cleanup as a
+//!   background thread;
 //! - [`stream`]: typed publish-subscribe streams with a wake-up event beside each;
 //! - [`rpc`]: typed request-response with wake-ups;
 //! - [`timer`] and [`clock`]: a nanosecond timerfd for the real-time loop, `now_ns`;
@@ -64,6 +65,7 @@
 
 pub mod cleanup;
 pub mod clock;
+pub mod janitor;
 pub mod node;
 pub mod realtime;
 pub mod rpc;
@@ -81,6 +83,7 @@ pub use cleanup::{
     CleanupError, IpcFiles, list_ipc_files, release_domain_if_unused, remove_ipc_files,
 };
 pub use clock::{SleepError, now_ns, sleep_until_ns};
+pub use janitor::{DeadNodeJanitor, JanitorEvent};
 pub use node::{
     DeadNodeCleanup, IpcNode, NodeError, NodeInfo, NodeListError, NodeLiveness, cleanup_dead_nodes,
     list_nodes,

@@ -9,15 +9,14 @@
 //! memory; it shares only atomics with the loop.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    CallbackProgression, IpcNode, IpcSettings, NodeError, PeriodicTimer, PublishError,
-    RpcServeError, RpcServer, StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError,
-    new_waitset, now_ns, shutdown_requested, shutdown_waker,
+    CallbackProgression, DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError,
+    PeriodicTimer, PublishError, RpcServeError, RpcServer, StreamPublisher, StreamReceiveError,
+    StreamSubscriber, TimerError, new_waitset, now_ns, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{
@@ -49,6 +48,8 @@ pub enum ServiceError {
     Serve(#[from] RpcServeError),
     #[error("the WaitSet: {0}")]
     WaitSet(String),
+    #[error("starting the dead-node cleanup thread: {0}")]
+    Janitor(std::io::Error),
     #[error("making the loop real-time: {0}")]
     Realtime(#[from] edm_ipc::RealtimeError),
     #[error(
@@ -107,7 +108,7 @@ struct Loop<'a> {
     ports: Ports,
     cycle: DisturbanceCycle,
     stats: RunStats,
-    dead_nodes_cleaned: Arc<AtomicU64>,
+    janitor: DeadNodeJanitor,
     dead_nodes_seen: u64,
     peers_connected: usize,
     next_housekeeping_ns: u64,
@@ -162,7 +163,7 @@ impl Loop<'_> {
         }
         self.next_housekeeping_ns = now + self.config.loop_settings.housekeeping_interval_ns;
         let wake = commands.drain_wakeups()?;
-        let cleaned = self.dead_nodes_cleaned.load(Ordering::Relaxed);
+        let cleaned = self.janitor.removed();
         if wake.publishers_dead > 0 || cleaned > self.dead_nodes_seen {
             let dead = wake.publishers_dead.max(cleaned - self.dead_nodes_seen);
             self.cycle.push_event(
@@ -220,32 +221,19 @@ pub fn run(
             .value(config.loop_settings.period_ns as f64),
     );
 
-    let stop = Arc::new(AtomicBool::new(false));
-    let dead_nodes_cleaned = Arc::new(AtomicU64::new(0));
     let rss = Arc::new(Mutex::new(RssSummary::default()));
-    let helper = spawn_helper(
-        settings.clone(),
+    let janitor = spawn_janitor(
+        settings,
         config.loop_settings.dead_node_cleanup_interval_ns,
-        stop.clone(),
-        dead_nodes_cleaned.clone(),
         rss.clone(),
-    );
+    )?;
 
-    // The loop thread only (the helper above keeps the ordinary scheduler).
+    // The loop thread only (the janitor above keeps the ordinary scheduler).
     if let Some(priority) = config.loop_settings.realtime_priority {
         if config.loop_settings.mode == LoopMode::BusyPoll {
-            stop.store(true, Ordering::Relaxed);
-            let _ = helper.join();
             return Err(ServiceError::BusyPollRealtime);
         }
-        let rt = match edm_ipc::enter_realtime(priority, config.loop_settings.lock_memory) {
-            Ok(rt) => rt,
-            Err(e) => {
-                stop.store(true, Ordering::Relaxed);
-                let _ = helper.join();
-                return Err(e.into());
-            }
-        };
+        let rt = edm_ipc::enter_realtime(priority, config.loop_settings.lock_memory)?;
         tracing::info!(
             "loop thread at SCHED_FIFO priority {}{}",
             rt.priority,
@@ -262,7 +250,7 @@ pub fn run(
         ports,
         cycle,
         stats: RunStats::new().map_err(|e| ServiceError::Stats(e.to_string()))?,
-        dead_nodes_cleaned,
+        janitor,
         dead_nodes_seen: 0,
         peers_connected: 0,
         next_housekeeping_ns: 0,
@@ -289,8 +277,7 @@ pub fn run(
     state.next_housekeeping_ns = 0;
     state.next_health_ns = 0;
     let flushed = state.housekeeping(&commands, end).map(|_| ());
-    stop.store(true, Ordering::Relaxed);
-    let _ = helper.join();
+    state.janitor.stop();
     result?;
     flushed?;
     let health = *state.cycle.health(end);
@@ -313,39 +300,32 @@ pub fn run(
     Ok(summary)
 }
 
-/// The helper thread: dead-node cleanup and resident-memory samples.
-fn spawn_helper(
-    settings: IpcSettings,
+/// The janitor thread: dead-node cleanup (logged) and a resident-memory sample a second.
+fn spawn_janitor(
+    settings: &IpcSettings,
     interval_ns: u64,
-    stop: Arc<AtomicBool>,
-    cleaned: Arc<AtomicU64>,
     rss: Arc<Mutex<RssSummary>>,
-) -> std::thread::JoinHandle<()> {
-    std::thread::spawn(move || {
-        let interval = Duration::from_nanos(interval_ns);
-        let mut next_rss = 0u64;
-        while !stop.load(Ordering::Relaxed) && !shutdown_requested() {
-            match edm_ipc::cleanup_dead_nodes(&settings) {
-                Ok(report) => {
-                    if !report.removed.is_empty() {
-                        for n in &report.removed {
-                            tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
-                        }
-                        cleaned.fetch_add(report.removed.len() as u64, Ordering::Relaxed);
+) -> Result<DeadNodeJanitor, ServiceError> {
+    let mut next_rss = 0u64;
+    DeadNodeJanitor::spawn(
+        settings.clone(),
+        Duration::from_nanos(interval_ns),
+        move |event| match event {
+            JanitorEvent::Removed(n) => {
+                tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
+            }
+            JanitorEvent::CleanupFailed(e) => tracing::debug!("dead-node cleanup: {e}"),
+            JanitorEvent::Tick { now_ns } => {
+                if now_ns >= next_rss {
+                    next_rss = now_ns + 1_000_000_000;
+                    if let (Some(kib), Ok(mut r)) = (resident_kib(), rss.lock()) {
+                        r.record(kib);
                     }
                 }
-                Err(e) => tracing::debug!("dead-node cleanup: {e}"),
             }
-            let now = now_ns();
-            if now >= next_rss {
-                next_rss = now + 1_000_000_000;
-                if let (Some(kib), Ok(mut r)) = (resident_kib(), rss.lock()) {
-                    r.record(kib);
-                }
-            }
-            std::thread::sleep(interval);
-        }
-    })
+        },
+    )
+    .map_err(ServiceError::Janitor)
 }
 
 /// Wake lateness bookkeeping for the timer modes.

@@ -13,14 +13,13 @@
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    IpcNode, IpcSettings, NodeError, PeriodicTimer, PublishError, ShutdownError, StreamPublisher,
-    StreamReceiveError, StreamSubscriber, TimerError, now_ns, shutdown_requested, shutdown_waker,
+    DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError, PeriodicTimer, PublishError,
+    ShutdownError, StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError, now_ns,
+    shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{Event, EventCode, JointCommand, Severity, SimState, WheelCommand, WheelTelemetry};
@@ -128,6 +127,8 @@ pub enum RunError {
     Options(String),
     #[error("creating the iceoryx2 node: {0}")]
     Node(#[from] NodeError),
+    #[error("starting the dead-node cleanup thread: {0}")]
+    Janitor(std::io::Error),
     #[error(transparent)]
     Bus(#[from] BusError),
     #[error("building the simulator: {0}")]
@@ -201,7 +202,7 @@ struct Loop<'a> {
     ports: Ports,
     core: SimCore,
     stats: RunStats,
-    dead_nodes_cleaned: Arc<AtomicU64>,
+    janitor: DeadNodeJanitor,
     dead_nodes_seen: u64,
     joint_publishers: usize,
     next_housekeeping_ns: u64,
@@ -255,7 +256,7 @@ impl Loop<'_> {
         self.next_housekeeping_ns = now + self.options.housekeeping_interval_ns;
         self.ports.joint.drain_wakeups()?;
         let wake = self.ports.joint.take_wakeups();
-        let cleaned = self.dead_nodes_cleaned.load(Ordering::Relaxed);
+        let cleaned = self.janitor.removed();
         if wake.publishers_dead > 0 || cleaned > self.dead_nodes_seen {
             let dead = wake
                 .publishers_dead
@@ -355,20 +356,24 @@ pub fn run(
         },
         events: bus.publisher()?,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    let dead_nodes_cleaned = Arc::new(AtomicU64::new(0));
-    let helper = spawn_helper(
+    let janitor = DeadNodeJanitor::spawn(
         settings.clone(),
-        options.dead_node_cleanup_interval_ns,
-        stop.clone(),
-        dead_nodes_cleaned.clone(),
-    );
+        Duration::from_nanos(options.dead_node_cleanup_interval_ns),
+        |event| match event {
+            JanitorEvent::Removed(n) => {
+                tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
+            }
+            JanitorEvent::CleanupFailed(e) => tracing::debug!("dead-node cleanup: {e}"),
+            JanitorEvent::Tick { .. } => {}
+        },
+    )
+    .map_err(RunError::Janitor)?;
     let mut state = Loop {
         options,
         ports,
         core,
         stats: RunStats::new().map_err(|e| RunError::Stats(e.to_string()))?,
-        dead_nodes_cleaned,
+        janitor,
         dead_nodes_seen: 0,
         joint_publishers: 0,
         next_housekeeping_ns: 0,
@@ -408,8 +413,7 @@ pub fn run(
         Occurrence::new(EventCode::ShuttingDown, Severity::Info),
     );
     let flushed = state.housekeeping(end, true);
-    stop.store(true, Ordering::Relaxed);
-    let _ = helper.join();
+    state.janitor.stop();
     result?;
     flushed?;
 
@@ -434,37 +438,6 @@ pub fn run(
         })?;
     }
     Ok(summary)
-}
-
-/// The helper thread: removes dead iceoryx2 nodes' resources (a commander that crashed)
-/// and counts them for the loop.
-fn spawn_helper(
-    settings: IpcSettings,
-    interval_ns: u64,
-    stop: Arc<AtomicBool>,
-    cleaned: Arc<AtomicU64>,
-) -> std::thread::JoinHandle<()> {
-    std::thread::spawn(move || {
-        let tick = Duration::from_millis(20);
-        let mut next = 0u64;
-        while !stop.load(Ordering::Relaxed) && !shutdown_requested() {
-            let now = now_ns();
-            if now >= next {
-                next = now + interval_ns;
-                match edm_ipc::cleanup_dead_nodes(&settings) {
-                    Ok(report) => {
-                        for n in &report.removed {
-                            tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
-                        }
-                        cleaned.fetch_add(report.removed.len() as u64, Ordering::Relaxed);
-                    }
-                    Err(e) => tracing::debug!("dead-node cleanup: {e}"),
-                }
-            }
-            // Short sleeps: the loop joins this thread at shutdown.
-            std::thread::sleep(tick);
-        }
-    })
 }
 
 /// Lockstep: one step per joint command, after its wheel command (crate docs).
