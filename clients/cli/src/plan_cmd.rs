@@ -6,6 +6,7 @@ use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use edm_plan::ee::{BaseMode, EeTask, solve_position_ik};
 use edm_plan::hotspot::{HotSpotOptions, hot_spot_path};
+use edm_plan::metrics::shortest_duration_within_rate_limits;
 use edm_plan::path::{JointPath, StraightPath};
 use edm_plan::relocate::relocate_path;
 use edm_plan::zero::{ee_goal_path, joint_goal_path};
@@ -70,9 +71,10 @@ pub(crate) struct PlanArgs {
     /// Spacecraft during zero-disturbance end-effector paths.
     #[arg(long, value_enum, default_value_t = Base::Held)]
     base: Base,
-    /// Duration of the motion (s).
-    #[arg(long, default_value_t = 1.0)]
-    duration: f64,
+    /// Duration of the motion (s), or `auto`: the shortest at which the path and profile stay
+    /// within the model's joint velocity and acceleration limits.
+    #[arg(long, default_value = "1", value_parser = parse_duration, allow_hyphen_values = true)]
+    duration: DurationArg,
     /// Velocity profile along the path.
     #[arg(long, value_enum, default_value_t = ProfileArg::ConstantAcceleration)]
     profile: ProfileArg,
@@ -84,6 +86,25 @@ pub(crate) struct PlanArgs {
     out: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
+}
+
+/// `--duration`: seconds, or sized by the joint limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum DurationArg {
+    Seconds(f64),
+    Auto,
+}
+
+fn parse_duration(text: &str) -> Result<DurationArg, String> {
+    if text.trim().eq_ignore_ascii_case("auto") {
+        return Ok(DurationArg::Auto);
+    }
+    match text.trim().parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(DurationArg::Seconds(s)),
+        _ => Err(format!(
+            "'{text}': give a positive number of seconds or `auto`"
+        )),
+    }
 }
 
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
@@ -140,7 +161,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         (None, None) => unreachable_goal()?,
     };
     let timing = Timing {
-        duration_s: args.duration,
+        duration_s: 1.0,
         profile: match args.profile {
             ProfileArg::ConstantAcceleration => Profile::ConstantAcceleration,
             ProfileArg::HalfSine => Profile::HalfSine,
@@ -158,29 +179,22 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         }
     };
     let mut final_pose = pose;
-    let (traj, report): (edm_plan::Trajectory, Value) = match args.method {
+    let (mut path, report): (Box<dyn JointPath>, Value) = match args.method {
         Method::Straight => {
-            let mut p = StraightPath {
+            let p = StraightPath {
                 from: from.clone(),
                 to: goal_q()?,
             };
-            (time_parameterize(&mut p, timing, joint_names)?, json!({}))
+            (Box::new(p), json!({}))
         }
         Method::HotSpot => {
-            let (mut p, r) = hot_spot_path(&model, &from, &goal_q()?, &HotSpotOptions::default())?;
-            (
-                time_parameterize(&mut p, timing, joint_names)?,
-                serde_json::to_value(&r)?,
-            )
+            let (p, r) = hot_spot_path(&model, &from, &goal_q()?, &HotSpotOptions::default())?;
+            (Box::new(p), serde_json::to_value(&r)?)
         }
         Method::Relocate => {
-            let (mut p, r, pose1) =
-                relocate_path(&model, &from, goal_n, pose, frame, to.as_deref())?;
+            let (p, r, pose1) = relocate_path(&model, &from, goal_n, pose, frame, to.as_deref())?;
             final_pose = pose1;
-            (
-                time_parameterize(&mut p, timing, joint_names)?,
-                serde_json::to_value(&r)?,
-            )
+            (Box::new(p), serde_json::to_value(&r)?)
         }
         Method::ZeroDisturbance => match (&goal_ee, &to) {
             (Some(_), _) => {
@@ -194,22 +208,38 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                     dims,
                     mode,
                 };
-                let (mut p, r) = ee_goal_path(&model, &from, task, goal_n)?;
-                (
-                    time_parameterize(&mut p, timing, joint_names)?,
-                    serde_json::to_value(&r)?,
-                )
+                let (p, r) = ee_goal_path(&model, &from, task, goal_n)?;
+                (Box::new(p), serde_json::to_value(&r)?)
             }
             (None, Some(q)) => {
-                let (mut p, r) = joint_goal_path(&model, &from, q)?;
-                let _ = p.length();
-                (
-                    time_parameterize(&mut p, timing, joint_names)?,
-                    serde_json::to_value(&r)?,
-                )
+                let (p, r) = joint_goal_path(&model, &from, q)?;
+                (Box::new(p), serde_json::to_value(&r)?)
             }
             (None, None) => unreachable_goal()?,
         },
+    };
+    let mut timed = |duration_s: f64| {
+        time_parameterize(
+            path.as_mut(),
+            Timing {
+                duration_s,
+                ..timing
+            },
+            joint_names.clone(),
+        )
+    };
+    let traj = match args.duration {
+        DurationArg::Seconds(s) => timed(s)?,
+        DurationArg::Auto => {
+            let first = timed(1.0)?;
+            let Some(t) = shortest_duration_within_rate_limits(&model, &first) else {
+                bail!(
+                    "--duration auto: the model gives no joint velocity or acceleration limit \
+                     to size the motion by; give the duration in seconds"
+                );
+            };
+            timed(t)?
+        }
     };
     // End-effector error, recomputed from the last sample.
     let end = traj.q.last().context("empty trajectory")?;

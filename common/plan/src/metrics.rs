@@ -192,6 +192,34 @@ pub fn simpson(t: &[f64], f: &[f64]) -> f64 {
     sum
 }
 
+/// Safety factor on [`shortest_duration_within_rate_limits`]: the peaks are sampled, the
+/// true ones may lie between samples.
+pub const DURATION_MARGIN: f64 = 1.002;
+
+/// The shortest duration (s) at which the path of `traj`, traversed with the same profile,
+/// stays within the model's joint velocity and acceleration limits — `None` when no joint
+/// has either. Time scaling is exact here: traversing a fixed path with a fixed profile in
+/// `T` instead of `T₀` scales every `q̇` by `T₀/T` and every `q̈` by `(T₀/T)²`, so
+/// `T = T₀ · max(maxⱼ |q̇ⱼ|/vⱼ, √(maxⱼ |q̈ⱼ|/aⱼ))`, times [`DURATION_MARGIN`].
+pub fn shortest_duration_within_rate_limits(model: &Model, traj: &Trajectory) -> Option<f64> {
+    let mut ratio_v = 0.0_f64;
+    let mut ratio_a = 0.0_f64;
+    let mut any = false;
+    for (j, joint) in model.joints().iter().enumerate() {
+        let peak = |rows: &[Vec<f64>]| rows.iter().map(|r| r[j].abs()).fold(0.0, f64::max);
+        if let Some(v) = joint.limits.velocity {
+            ratio_v = ratio_v.max(peak(&traj.qd) / v);
+            any = true;
+        }
+        if let Some(a) = joint.limits.acceleration {
+            ratio_a = ratio_a.max(peak(&traj.qdd) / a);
+            any = true;
+        }
+    }
+    let factor = ratio_v.max(ratio_a.sqrt());
+    (any && factor > 0.0).then(|| traj.duration() * factor * DURATION_MARGIN)
+}
+
 /// Metrics of `traj`; `ee_error_m` is passed in by the method that knows the goal.
 pub fn compute_metrics(
     model: &Model,
