@@ -8,13 +8,12 @@
 
 use std::time::Instant;
 
-use edm_dynamics::jacobian::frame_jacobian_fixed_base;
-use edm_dynamics::{JointState, Workspace, evaluate};
+use edm_dynamics::Workspace;
 use edm_model::Model;
 use edm_plan::SpacecraftPose;
-use edm_plan::ee::{BaseMode, EeTask};
+use edm_plan::ee::{BaseMode, EeTask, planar_task_determinant};
 use edm_plan::zero::ee_goal_path;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::Vector3;
 
 /// End-effector position of the Table 2 arm (planar, shoulder at (0.5, 0)), m.
 fn ee(q: &[f64]) -> (f64, f64) {
@@ -27,23 +26,7 @@ fn ee(q: &[f64]) -> (f64, f64) {
 
 /// det [J_xy; Z2_z]: where the straight-line method is singular.
 fn task_det(m: &Model, ws: &mut Workspace, q: &[f64]) -> f64 {
-    let z = [0.0; 3];
-    evaluate(m, ws, JointState { q, qd: &z, qdd: &z }).unwrap();
-    let mut j = DMatrix::zeros(6, 3);
-    frame_jacobian_fixed_base(m, ws, m.end_effector(), &mut j).unwrap();
-    let z2 = ws.z2();
-    Matrix3::new(
-        j[(0, 0)],
-        j[(0, 1)],
-        j[(0, 2)],
-        j[(1, 0)],
-        j[(1, 1)],
-        j[(1, 2)],
-        z2[(2, 0)],
-        z2[(2, 1)],
-        z2[(2, 2)],
-    )
-    .determinant()
+    planar_task_determinant(m, ws, q).unwrap()
 }
 
 struct Row {

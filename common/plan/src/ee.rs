@@ -190,3 +190,27 @@ pub fn solve_position_ik(
         error_m: err_norm,
     })
 }
+
+/// `det [J_xy; Z2_z]` of a planar arm with three joints at `q` (spacecraft held, the
+/// model's end effector): zero on the surface where the stacked task "end-effector velocity
+/// in the plane, no spacecraft rotation" is singular — the straight-line zero-disturbance
+/// method cannot cross it, the path-space planner can. Its sign tells the two sides apart.
+pub fn planar_task_determinant(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+) -> Result<f64, PlanError> {
+    if model.dof() != 3 {
+        return Err(PlanError::Unsupported {
+            method: "planar task determinant",
+            needs: format!("a planar arm with 3 joints, this one has {}", model.dof()),
+        });
+    }
+    let z = [0.0; 3];
+    evaluate(model, ws, JointState { q, qd: &z, qdd: &z })?;
+    let mut j = DMatrix::zeros(6, 3);
+    frame_jacobian_fixed_base(model, ws, model.end_effector(), &mut j)?;
+    let z2 = ws.z2();
+    let task = nalgebra::Matrix3::from_fn(|r, c| if r < 2 { j[(r, c)] } else { z2[(2, c)] });
+    Ok(task.determinant())
+}

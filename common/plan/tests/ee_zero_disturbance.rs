@@ -7,15 +7,15 @@
 //! formula).
 
 use edm_dynamics::disturbance::disturbance_matrix;
-use edm_dynamics::jacobian::{frame_jacobian_fixed_base, frame_placement_b};
+use edm_dynamics::jacobian::frame_placement_b;
 use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;
-use edm_plan::ee::{BaseMode, EeTask};
+use edm_plan::ee::{BaseMode, EeTask, planar_task_determinant};
 use edm_plan::error::PlanError;
 use edm_plan::zero::{EeSteerOptions, ee_goal_path, ee_goal_path_with};
 use edm_plan::{Profile, SpacecraftPose, Timing, Trajectory, time_parameterize};
 use edm_testkit::shipped_model;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::Vector3;
 
 fn timing() -> Timing {
     Timing {
@@ -117,24 +117,7 @@ fn ee_n(m: &Model, q: &[f64], pose: &SpacecraftPose) -> Vector3<f64> {
 /// det [J_xy; Z2_z]: zero on the surface where the old straight-line method (end-effector
 /// velocity prescribed inside Ker(Z2)) is singular.
 fn task_det(m: &Model, q: &[f64]) -> f64 {
-    let mut ws = Workspace::new(m);
-    let z = [0.0; 3];
-    evaluate(m, &mut ws, JointState { q, qd: &z, qdd: &z }).unwrap();
-    let mut j = DMatrix::zeros(6, 3);
-    frame_jacobian_fixed_base(m, &ws, m.end_effector(), &mut j).unwrap();
-    let z2 = ws.z2();
-    Matrix3::new(
-        j[(0, 0)],
-        j[(0, 1)],
-        j[(0, 2)],
-        j[(1, 0)],
-        j[(1, 1)],
-        j[(1, 2)],
-        z2[(2, 0)],
-        z2[(2, 1)],
-        z2[(2, 2)],
-    )
-    .determinant()
+    planar_task_determinant(m, &mut Workspace::new(m), q).unwrap()
 }
 
 struct Outcome {
