@@ -5,6 +5,7 @@ mod bench_latency;
 mod command_cmd;
 mod demo_cmd;
 mod experiments_cmd;
+mod interface_cmd;
 mod ipc_args;
 mod map_cmd;
 mod model_cmd;
@@ -59,6 +60,8 @@ enum Command {
     Monitor(monitor_cmd::MonitorArgs),
     /// A health snapshot of a running pipeline and the processes found.
     Status(status_cmd::StatusArgs),
+    /// Print the interface for clients in other languages: topics, QoS, payload layouts, codes.
+    Interface(interface_cmd::InterfaceArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -77,6 +80,7 @@ fn main() -> std::process::ExitCode {
         Command::Experiments(a) => experiments_cmd::run(a),
         Command::Monitor(a) => monitor_cmd::run(a),
         Command::Status(a) => status_cmd::run(a),
+        Command::Interface(a) => interface_cmd::run(a),
     };
     edm_process::exit_code("edm", result)
 }

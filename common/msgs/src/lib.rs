@@ -9,6 +9,7 @@
 //! trusted to be a valid Rust enum.
 
 pub mod codes;
+pub mod describe;
 pub mod event_queue;
 pub mod messages;
 pub mod topics;

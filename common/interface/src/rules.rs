@@ -1,0 +1,210 @@
+//! The rules a client must follow, as text built from the numbers in the code.
+
+use crate::model::{Iceoryx2Doc, RpcDoc, RuleDoc, TopicDoc};
+
+/// The disturbance service's timings (from its built-in configuration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Timings {
+    pub stale_timeout_ns: u64,
+    pub event_min_interval_ns: u64,
+    pub housekeeping_interval_ns: u64,
+    pub health_period_ns: u64,
+}
+
+fn ms(ns: u64) -> String {
+    let ms = ns as f64 / 1e6;
+    if ms.fract() == 0.0 {
+        format!("{ms:.0} ms")
+    } else {
+        format!("{ms} ms")
+    }
+}
+
+fn rule(id: &str, title: &str, text: String) -> RuleDoc {
+    RuleDoc {
+        id: id.to_owned(),
+        title: title.to_owned(),
+        text,
+    }
+}
+
+/// Every rule, in the order a client author needs them.
+pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Doc) -> Vec<RuleDoc> {
+    let sample_id = topics
+        .first()
+        .and_then(|x| x.event_ids_sample())
+        .unwrap_or_default();
+    let command = topics
+        .iter()
+        .find(|x| x.topic == "joint_command")
+        .map_or_else(String::new, |x| x.service_name.clone());
+    let poll = rpcs
+        .iter()
+        .filter_map(|r| {
+            r.server_poll_period_ns
+                .map(|p| format!("{} every {}", r.rpc, ms(p)))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let header = rpcs
+        .first()
+        .map(|r| {
+            format!(
+                "{} ({} bytes, alignment {}, iceoryx2 type name \"{}\")",
+                r.request_user_header.rust_type,
+                r.request_user_header.size,
+                r.request_user_header.align,
+                r.request_user_header.type_name
+            )
+        })
+        .unwrap_or_default();
+    let (server_listener, client_listener) =
+        rpcs.first().map_or((String::new(), String::new()), |r| {
+            (
+                r.server_listener_name.clone(),
+                r.client_listener_name.clone(),
+            )
+        });
+    vec![
+        rule(
+            "settings",
+            "Join the pipeline's iceoryx2 domain",
+            format!(
+                "Use iceoryx2 {} `{}` services with the pipeline's config: global.prefix \
+                 \"{}\" and global.root-path \"{}\" (not iceoryx2's defaults). The easiest is to \
+                 load {} (iceoryx2 Config from_file). A domain moved with {} / {} (or the \
+                 environment variables {} / {}) must be joined with the same values; root path \
+                 plus prefix must not exceed {} bytes.",
+                ipc.version,
+                ipc.service_variant,
+                ipc.prefix,
+                ipc.root_path,
+                ipc.config_file,
+                ipc.prefix_option,
+                ipc.root_path_option,
+                ipc.prefix_env,
+                ipc.root_path_env,
+                ipc.max_root_and_prefix_len
+            ),
+        ),
+        rule(
+            "two_prefixes",
+            "Two different prefixes",
+            format!(
+                "{} NS is the topic namespace inside service names ({}, default \"{}\"): it \
+                 separates pipelines in one domain. {} is iceoryx2's file prefix \
+                 (global.prefix, default \"{}\"): it separates domains in {} and under the \
+                 root path. They are unrelated; a client needs both.",
+                ipc.namespace_option,
+                ipc.service_name_pattern,
+                ipc.namespace_default,
+                ipc.prefix_option,
+                ipc.prefix,
+                ipc.shm_dir
+            ),
+        ),
+        rule(
+            "twin_service",
+            "A wrong root path or prefix fails silently",
+            "Services are opened with open_or_create. A client with another root path or \
+             prefix (for instance iceoryx2's defaults) does not find the pipeline's services \
+             and creates its own: a disconnected twin that never receives anything and \
+             reports no error. Check that the service you opened has a publisher \
+             (number_of_publishers > 0) or that the Health stream ticks."
+                .to_owned(),
+        ),
+        rule(
+            "qos",
+            "Open every service with the documented QoS",
+            "Open or create each publish-subscribe, event and request-response service with \
+             exactly the numbers listed for it (buffer, history, publishers, subscribers, \
+             nodes, borrowed samples, safe overflow; notifiers, listeners, event ids). A \
+             client that creates a service first with other values makes the pipeline's \
+             services refuse to start (iceoryx2 rejects an opener asking for more than the \
+             service was created with); asking for less than the service has is accepted."
+                .to_owned(),
+        ),
+        rule(
+            "wake_up",
+            "Notify after every publish",
+            format!(
+                "Each stream S has an event service of the same name S (services are keyed by \
+                 name and pattern). After sending a sample, notify it with event id {sample_id}. \
+                 In on-command mode the disturbance service computes only when woken: a command \
+                 on {command} sent without the notification waits until the stale step, up to \
+                 the stale timeout ({}). Consumers may sleep on the event service's listener.",
+                ms(t.stale_timeout_ns)
+            ),
+        ),
+        rule(
+            "sequence",
+            "Sequence numbers",
+            format!(
+                "JointCommand.sequence must increase strictly per commander: a repeat is \
+                 rejected as duplicate_sequence, a smaller value as out_of_order_sequence (a \
+                 rejected command does not advance it). The check only spans the stale \
+                 timeout: after {} without an accepted command, or when a commander leaves or \
+                 dies, the service forgets the last sequence and any value is accepted again.",
+                ms(t.stale_timeout_ns)
+            ),
+        ),
+        rule(
+            "stale",
+            "Stale commands give the safe output",
+            format!(
+                "No accepted command for {}: the service switches to the safe output (output_mode \
+                 safe_zero, zero feedforward torque), counts it in Health.stale_events and \
+                 stale_cycles and publishes commands_stale; the next accepted command resumes \
+                 (commands_resumed). A commander must publish at least every {}.",
+                ms(t.stale_timeout_ns),
+                ms(t.stale_timeout_ns)
+            ),
+        ),
+        rule(
+            "events_rate_limited",
+            "Events are rate-limited; Health counters are reliable",
+            format!(
+                "The same event kind (code and detail, e.g. command_rejected for one reason) is \
+                 published at most once per {}; its value carries the occurrences it stands \
+                 for. Health (every {}) counts every acceptance, rejection by reason, stale \
+                 cycle and slip: use its counters, not event counts, to account for commands.",
+                ms(t.event_min_interval_ns),
+                ms(t.health_period_ns)
+            ),
+        ),
+        rule(
+            "rpc",
+            "Request-response with wake-ups",
+            format!(
+                "RPC X is the request-response service X plus the event service of the same \
+                 name X. The request user header is a {header}: set it to the id of a listener \
+                 you create on the event service with the port name \"{client_listener}\". \
+                 After sending a request, notify the listeners named \"{server_listener}\"; \
+                 the server answers and notifies your listener only. Servers that poll: \
+                 {poll}; the others sleep until notified."
+            ),
+        ),
+        rule(
+            "cleanup",
+            "Leave no shared memory behind",
+            format!(
+                "iceoryx2 keeps a node counter in {}/<prefix>…{} after the last node of a \
+                 domain is gone, on purpose. The pipeline's processes remove it when they are \
+                 the last node to leave; a non-Rust client that outlives the services leaves \
+                 it behind. When your process is the last of the domain (list the nodes \
+                 first), remove the files of {} that start with the prefix and end in {}.",
+                ipc.shm_dir, ipc.global_mgmt_suffix, ipc.shm_dir, ipc.global_mgmt_suffix
+            ),
+        ),
+    ]
+}
+
+impl TopicDoc {
+    fn event_ids_sample(&self) -> Option<u64> {
+        self.event_service
+            .event_ids
+            .iter()
+            .find(|e| e.name == "sample")
+            .map(|e| e.id)
+    }
+}

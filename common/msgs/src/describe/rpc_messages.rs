@@ -1,0 +1,163 @@
+//! Descriptions of the request-response payloads (model info, planning).
+
+use super::MessageDesc;
+use crate::field;
+use crate::{ModelInfoRequest, ModelInfoResponse, PlanRequest, PlanResponse};
+
+/// `ModelInfoRequest`.
+pub fn model_info_request() -> MessageDesc {
+    type T = ModelInfoRequest;
+    MessageDesc::of::<T>(
+        "ModelInfoRequest",
+        "A request for the model the disturbance service computes with.",
+        vec![field!(T, reserved).reserved()],
+    )
+}
+
+/// `ModelInfoResponse`.
+pub fn model_info_response() -> MessageDesc {
+    type T = ModelInfoResponse;
+    MessageDesc::of::<T>(
+        "ModelInfoResponse",
+        "The model the service computes with: joints in q order and the limits it enforces.",
+        vec![
+            field!(T, period_ns)
+                .unit("ns")
+                .means("configured loop period; 0 in on-command mode"),
+            field!(T, pid).means("process id of the service"),
+            field!(T, dof).means("joints of the model: valid entries of the joint arrays"),
+            field!(T, wheel_count).means("wheels of the service's cluster"),
+            field!(T, reserved).reserved(),
+            field!(T, model_name).utf8().means("model name"),
+            field!(T, joint_names)
+                .utf8()
+                .count("dof")
+                .means("joint names in q order, one zero-padded UTF-8 string per joint"),
+            field!(T, position_min)
+                .unit("rad | m")
+                .count("dof")
+                .means("enforced lower position limit; -infinity where unlimited"),
+            field!(T, position_max)
+                .unit("rad | m")
+                .count("dof")
+                .means("enforced upper position limit; +infinity where unlimited"),
+            field!(T, velocity_max)
+                .unit("rad/s | m/s")
+                .count("dof")
+                .means("enforced rate limit (absolute value); +infinity where unlimited"),
+            field!(T, acceleration_max)
+                .unit("rad/s^2 | m/s^2")
+                .count("dof")
+                .means("enforced acceleration limit (absolute value); +infinity where unlimited"),
+        ],
+    )
+}
+
+/// `PlanRequest`.
+pub fn plan_request() -> MessageDesc {
+    type T = PlanRequest;
+    MessageDesc::of::<T>(
+        "PlanRequest",
+        "A planning request: from a joint configuration to a joint or end-effector goal, over \
+         a duration, with a velocity profile; optionally streamed as JointCommands.",
+        vec![
+            field!(T, request_id).means("chosen by the client, echoed in the response"),
+            field!(T, duration_s)
+                .unit("s")
+                .means("duration of the motion"),
+            field!(T, stream_rate_hz).unit("Hz").means(
+                "rate of the joint-command stream and the trajectory's sample rate; 0: the \
+                 planner's default",
+            ),
+            field!(T, dof).means("joints used in from and to"),
+            field!(T, method)
+                .codes("PlanMethod")
+                .means("how the path is found"),
+            field!(T, profile)
+                .codes("PlanProfile")
+                .means("velocity profile along the path"),
+            field!(T, base)
+                .codes("PlanBase")
+                .means("what the spacecraft does during an end-effector goal"),
+            field!(T, goal_kind)
+                .codes("PlanGoal")
+                .means("which goal is given: to (joints) or goal_ee_n_m"),
+            field!(T, stream).means("1: stream the trajectory on joint_command; 0: only answer"),
+            field!(T, ee_dims).means("inertial axes of the end-effector goal: 2 (x, y) or 3"),
+            field!(T, reserved).reserved(),
+            field!(T, from)
+                .unit("rad | m")
+                .count("dof")
+                .means("start configuration, model joint order"),
+            field!(T, to)
+                .unit("rad | m")
+                .count("dof")
+                .means("joint goal when goal_kind is joints"),
+            field!(T, goal_ee_n_m).unit("m").frame("inertial").means(
+                "end-effector goal, spacecraft at the inertial origin with body axes = \
+                 inertial axes at the start",
+            ),
+        ],
+    )
+}
+
+/// `PlanResponse`.
+pub fn plan_response() -> MessageDesc {
+    type T = PlanResponse;
+    MessageDesc::of::<T>(
+        "PlanResponse",
+        "The answer to a PlanRequest: status, metrics and the decimated trajectory.",
+        vec![
+            field!(T, request_id).means("the request's id"),
+            field!(T, stream_first_sequence)
+                .means("sequence of the first streamed JointCommand; 0 when nothing is streamed"),
+            field!(T, sample_period_ns)
+                .unit("ns")
+                .means("period of the stream and of the trajectory's samples"),
+            field!(T, duration_s).unit("s").means("duration of the trajectory"),
+            field!(T, rotational_disturbance_rad)
+                .unit("rad")
+                .means("integral of |Z2 qd| dt over the trajectory"),
+            field!(T, peak_omega_rad_s)
+                .unit("rad/s")
+                .means("largest |Z2 qd|"),
+            field!(T, peak_wheel_torque_nm)
+                .unit("N*m")
+                .means("largest feedforward wheel torque |tau_w|"),
+            field!(T, peak_wheel_momentum_nms)
+                .unit("N*m*s")
+                .means("largest feedforward wheel momentum |h_w|"),
+            field!(T, path_length_rad)
+                .unit("rad | m")
+                .means("joint-space length of the path"),
+            field!(T, ee_error_m)
+                .unit("m")
+                .means("end-effector distance from the goal at the end; NaN without an end-effector goal"),
+            field!(T, sample_count).means("samples of the trajectory (= streamed commands)"),
+            field!(T, waypoint_count).means("valid entries of waypoints and waypoint_t_s"),
+            field!(T, dof).means("joints used in final_q and each waypoint"),
+            field!(T, status).codes("PlanStatus").means("the outcome"),
+            field!(T, streaming).means("1 if the trajectory is being streamed"),
+            field!(T, segments).means(
+                "horizontal segments of a zero-disturbance end-effector path (stops in \
+                 between), else 1",
+            ),
+            field!(T, reserved).reserved(),
+            field!(T, final_q)
+                .unit("rad | m")
+                .count("dof")
+                .means("the last configuration"),
+            field!(T, waypoint_t_s)
+                .unit("s")
+                .count("waypoint_count")
+                .means("times of the decimated trajectory (evenly spaced, both ends included)"),
+            field!(T, waypoints)
+                .unit("rad | m")
+                .count("waypoint_count")
+                .means("waypoints[k][joint]: configurations of the decimated trajectory; first dof entries valid"),
+            field!(T, note)
+                .utf8()
+                .means("why it failed, or a short summary"),
+        ],
+    )
+}
