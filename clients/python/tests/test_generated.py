@@ -4,6 +4,7 @@ to the Rust layouts the JSON describes (sizes, alignments, offsets, element type
 from __future__ import annotations
 
 import ctypes
+import enum
 import json
 import subprocess
 from pathlib import Path
@@ -31,6 +32,15 @@ def test_the_generated_module_is_up_to_date():
         assert path.read_text(encoding="utf-8") == expected, f"{path} is stale: regenerate with `{generate.COMMAND}`"
 
 
+def test_the_command_line_checks_the_committed_file(tmp_path, capsys):
+    assert generate.default_out(INTERFACE) == COMMITTED.resolve()
+    assert generate.main([str(INTERFACE), "--check"]) == 0
+    stale = tmp_path / "_generated.py"
+    stale.write_text(COMMITTED.read_text(encoding="utf-8").replace("MAX_JOINTS = 32", "MAX_JOINTS = 31"))
+    assert generate.main([str(INTERFACE), "--check", "--out", str(stale)]) == 1
+    assert generate.COMMAND in capsys.readouterr().err
+
+
 def _element_and_shape(t):
     shape = []
     while issubclass(t, ctypes.Array):
@@ -51,14 +61,14 @@ def check_layouts(doc: dict) -> int:
         cls = getattr(gen, m["name"])
         assert cls.type_name() == m["type_name"], m["name"]
         assert ctypes.sizeof(cls) == m["size"], m["name"]
-        assert ctypes.alignment(cls) == m.get("align", m.get("alignment")), m["name"]
+        assert ctypes.alignment(cls) == m["align"], m["name"]
         names = [f for f, _t in cls._fields_]
         assert names == [f["name"] for f in m["fields"]], m["name"]
         for (fname, ftype), f in zip(cls._fields_, m["fields"]):
             descriptor = getattr(cls, fname)
             assert (descriptor.offset, descriptor.size) == (f["offset"], f["size"]), f"{m['name']}.{fname}"
             element, shape = _element_and_shape(ftype)
-            assert (element, shape) == (f["element"], list(f.get("shape", []))), f"{m['name']}.{fname}"
+            assert (element, shape) == (f["element"], f["shape"]), f"{m['name']}.{fname}"
             checked += 1
         # Every byte is a field's (no hidden padding the Rust side would not have).
         assert sum(f["size"] for f in m["fields"]) == m["size"], m["name"]
@@ -83,9 +93,61 @@ def test_the_bundled_iceoryx2_config_is_the_repository_s():
     )
 
 
-def test_streams_and_queries_name_generated_types():
-    assert set(gen.STREAMS) >= {"joint_command", "disturbance_report", "wheel_command", "event", "health"}
-    for topic, (payload, qos) in gen.STREAMS.items():
-        assert issubclass(payload, ctypes.Structure), topic
-        assert 0 <= qos["history"] <= qos["buffer"], topic
-    assert gen.RPCS["model_info"][0] is gen.ModelInfoRequest
+def test_streams_and_queries_carry_the_interface_s_qos():
+    doc = json.loads(interface_text())
+    assert list(gen.STREAMS) == [t["topic"] for t in doc["topics"]]
+    for t in doc["topics"]:
+        payload, qos, events = gen.STREAMS[t["topic"]]
+        assert payload is getattr(gen, t["payload"]) and payload.type_name() == t["payload_type_name"], t["topic"]
+        assert qos == t["qos"], t["topic"]
+        assert events == {k: v for k, v in t["event_service"].items() if k not in ("service_name", "event_ids")}
+        assert gen.STREAM_EVENT_IDS == {i["name"]: i["id"] for i in t["event_service"]["event_ids"]}
+        name = gen.SERVICE_NAME_PATTERN.replace("<topic>", t["topic"])
+        assert name == t["service_name"] == t["event_service"]["service_name"], t["topic"]
+    assert list(gen.RPCS) == [r["rpc"] for r in doc["rpcs"]]
+    for r in doc["rpcs"]:
+        request, response, qos, events = gen.RPCS[r["rpc"]]
+        assert (request.type_name(), response.type_name()) == (r["request_type_name"], r["response_type_name"])
+        assert qos == r["qos"], r["rpc"]
+        assert events == {k: v for k, v in r["event_service"].items() if k not in ("service_name", "event_ids")}
+        header = r["request_user_header"]
+        u128 = edm_client._ipc._U128
+        assert (u128.type_name(), ctypes.sizeof(u128), ctypes.alignment(u128)) == (
+            header["type_name"],
+            header["size"],
+            header["align"],
+        )
+        assert (gen.RPC_SERVER_LISTENER_NAME, gen.RPC_CLIENT_LISTENER_NAME) == (
+            r["server_listener_name"],
+            r["client_listener_name"],
+        )
+
+
+def test_code_tables_and_capacities_equal_the_interface():
+    doc = json.loads(interface_text())
+    for t in doc["code_tables"] + doc["bit_flags"]:
+        cls = getattr(gen, t["name"])
+        assert [(m.wire_name, int(m)) for m in cls] == [(v["name"], v["code"]) for v in t["values"]], t["name"]
+    for c in doc["capacities"]:
+        assert getattr(gen, c["name"]) == c["value"], c["name"]
+    assert (gen.IPC_PREFIX, gen.IPC_ROOT, gen.MAX_ROOT_AND_PREFIX_LEN) == (
+        doc["iceoryx2"]["prefix"],
+        doc["iceoryx2"]["root_path"],
+        doc["iceoryx2"]["max_root_and_prefix_len"],
+    )
+    # Fields that carry codes name tables the module has.
+    for m in doc["messages"]:
+        for f in m["fields"]:
+            if f["codes"]:
+                assert issubclass(getattr(gen, f["codes"]), enum.Enum), f"{m['name']}.{f['name']}"
+
+
+def test_the_generator_names_what_the_interface_lacks():
+    doc = json.loads(interface_text())
+    del doc["topics"][2]["qos"]["history_size"]
+    with pytest.raises(generate.InterfaceError, match="topic wheel_command: missing key 'history_size'"):
+        generate.render(json.dumps(doc))
+    doc = json.loads(interface_text())
+    doc["format_version"] = 2
+    with pytest.raises(generate.InterfaceError, match="version 2"):
+        generate.render(json.dumps(doc))

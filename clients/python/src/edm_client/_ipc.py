@@ -25,10 +25,10 @@ from .errors import ConnectError, InvalidArgument, PublishError, QueryError, Rec
 
 T = TypeVar("T", bound=ctypes.Structure)
 
-SHM_DIR = "/dev/shm"
+SHM_DIR = gen.SHM_DIR
 """Where POSIX shared memory objects live on Linux."""
 
-GLOBAL_MGMT_SUFFIX = ".global_mgmt"
+GLOBAL_MGMT_SUFFIX = gen.GLOBAL_MGMT_SUFFIX
 """iceoryx2's per-domain node counter in /dev/shm, kept on purpose after the last node."""
 
 
@@ -57,9 +57,9 @@ class Domain:
         ipc_root: Optional[str] = None,
         config_file: Optional[str] = None,
     ) -> None:
-        prefix = ipc_prefix if ipc_prefix is not None else os.environ.get("EDM_IPC_PREFIX") or None
-        root = ipc_root if ipc_root is not None else os.environ.get("EDM_IPC_ROOT") or None
-        path = config_file or os.environ.get("EDM_IPC_CONFIG") or bundled_config_path()
+        prefix = ipc_prefix if ipc_prefix is not None else os.environ.get(gen.IPC_PREFIX_ENV) or None
+        root = ipc_root if ipc_root is not None else os.environ.get(gen.IPC_ROOT_ENV) or None
+        path = config_file or os.environ.get(gen.IPC_CONFIG_ENV) or bundled_config_path()
         if not os.path.isfile(path):
             raise InvalidArgument(f"iceoryx2 config file {path!r} does not exist")
         try:
@@ -168,22 +168,48 @@ def copy_payload(cls: Type[T], ptr: int) -> T:
     return value
 
 
+def _event_service(node: iox.Node, service_name: iox.ServiceName, events: dict):
+    """The event service `service_name` opened (or created) with exactly `events` (an event
+    QoS of the generated module: None disables a notifier event or the deadline)."""
+    builder = (
+        node.service_builder(service_name)
+        .event()
+        .max_notifiers(events["max_notifiers"])
+        .max_listeners(events["max_listeners"])
+        .max_nodes(events["max_nodes"])
+        .event_id_max_value(events["event_id_max_value"])
+    )
+    if events["deadline_ns"] is None:
+        builder = builder.disable_deadline()
+    else:
+        builder = builder.deadline(iox.Duration.from_nanos(events["deadline_ns"]))
+    for key, enable, disable in (
+        ("notifier_created_event", "notifier_created_event", "disable_notifier_created_event"),
+        ("notifier_dropped_event", "notifier_dropped_event", "disable_notifier_dropped_event"),
+        ("notifier_dead_event", "notifier_dead_event", "disable_notifier_dead_event"),
+    ):
+        if events[key] is None:
+            builder = getattr(builder, disable)()
+        else:
+            builder = getattr(builder, enable)(iox.EventId.new(events[key]))
+    return builder.open_or_create()
+
+
 class _StreamServices(Generic[T]):
     """Both services of stream `name`, opened (or created) with the stream's exact QoS."""
 
-    def __init__(self, node: iox.Node, name: str, payload: Type[T], qos: dict) -> None:
+    def __init__(self, node: iox.Node, name: str, payload: Type[T], qos: dict, events: dict) -> None:
         self.name = name
         self.payload = payload
         self.qos = qos
         service_name = _service_name(name)
-        ids = gen.STREAM_EVENT_IDS
         try:
             self.pubsub = (
                 node.service_builder(service_name)
                 .publish_subscribe(payload)
-                .enable_safe_overflow(qos["safe_overflow"])
-                .subscriber_max_buffer_size(qos["buffer"])
-                .history_size(qos["history"])
+                .enable_safe_overflow(qos["enable_safe_overflow"])
+                .subscriber_max_buffer_size(qos["subscriber_max_buffer_size"])
+                .history_size(qos["history_size"])
                 .subscriber_max_borrowed_samples(qos["subscriber_max_borrowed_samples"])
                 .max_publishers(qos["max_publishers"])
                 .max_subscribers(qos["max_subscribers"])
@@ -196,17 +222,7 @@ class _StreamServices(Generic[T]):
                 "(another payload version or other QoS?)"
             ) from e
         try:
-            self.event = (
-                node.service_builder(service_name)
-                .event()
-                .max_notifiers(qos["max_publishers"])
-                .max_listeners(qos["max_subscribers"])
-                .max_nodes(qos["max_nodes"])
-                .notifier_created_event(iox.EventId.new(ids["publisher_created"]))
-                .notifier_dropped_event(iox.EventId.new(ids["publisher_dropped"]))
-                .notifier_dead_event(iox.EventId.new(ids["publisher_dead"]))
-                .open_or_create()
-            )
+            self.event = _event_service(node, service_name, events)
         except Exception as e:
             raise ConnectError(f"stream {name!r}: event service") from e
 
@@ -215,10 +231,12 @@ class StreamPublisher(Generic[T]):
     """The producing end of a stream: publish copies a value into shared memory, sends it and
     notifies the stream's event service (event id `sample`), which wakes on-command consumers."""
 
-    def __init__(self, node: iox.Node, name: str, payload: Type[T], qos: dict) -> None:
-        self._services = _StreamServices(node, name, payload, qos)
+    def __init__(self, node: iox.Node, name: str, payload: Type[T], qos: dict, events: dict) -> None:
+        self._services = _StreamServices(node, name, payload, qos, events)
         try:
-            self._publisher = self._services.pubsub.publisher_builder().create()
+            self._publisher = (
+                self._services.pubsub.publisher_builder().max_loaned_samples(qos["publisher_max_loaned_samples"]).create()
+            )
             self._notifier = (
                 self._services.event.notifier_builder()
                 .default_event_id(iox.EventId.new(gen.STREAM_EVENT_IDS["sample"]))
@@ -246,7 +264,7 @@ class StreamPublisher(Generic[T]):
         return receivers
 
     def subscriber_count(self) -> int:
-        return self._services.pubsub.dynamic_config().number_of_subscribers()
+        return self._services.pubsub.dynamic_config.number_of_subscribers
 
     def close(self) -> None:
         for port in (self._publisher, self._notifier):
@@ -257,12 +275,14 @@ class StreamPublisher(Generic[T]):
 class StreamSubscriber(Generic[T]):
     """The consuming end of a stream, with the listener its publishers wake."""
 
-    def __init__(self, node: iox.Node, name: str, payload: Type[T], qos: dict) -> None:
-        self._services = _StreamServices(node, name, payload, qos)
+    def __init__(self, node: iox.Node, name: str, payload: Type[T], qos: dict, events: dict) -> None:
+        self._services = _StreamServices(node, name, payload, qos, events)
         try:
             # Listener first: a publisher that appears in between wakes it.
             self._listener = self._services.event.listener_builder().create()
-            self._subscriber = self._services.pubsub.subscriber_builder().buffer_size(qos["buffer"]).create()
+            self._subscriber = (
+                self._services.pubsub.subscriber_builder().buffer_size(qos["subscriber_max_buffer_size"]).create()
+            )
         except Exception as e:
             raise ConnectError(f"stream {name!r}: subscriber") from e
         self.name = name
@@ -298,7 +318,7 @@ class StreamSubscriber(Generic[T]):
                 raise ReceiveError(f"stream {self.name!r}: waiting for a wake-up") from e
 
     def publisher_count(self) -> int:
-        return self._services.pubsub.dynamic_config().number_of_publishers()
+        return self._services.pubsub.dynamic_config.number_of_publishers
 
     def close(self) -> None:
         for port in (self._subscriber, self._listener):
@@ -314,7 +334,7 @@ class _U128(ctypes.Union):
 
     @staticmethod
     def type_name() -> str:
-        return gen.RPC_REQUEST_HEADER_TYPE_NAME
+        return gen.RPC_REQUEST_HEADER["type_name"]
 
     def set(self, value: int) -> None:
         self.words[0] = value & 0xFFFF_FFFF_FFFF_FFFF
@@ -325,7 +345,7 @@ class RpcClient(Generic[T]):
     """The asking end of RPC `name`: the request carries this client's listener id in its
     user header, the server answers and wakes only that listener."""
 
-    def __init__(self, node: iox.Node, name: str, request: Type, response: Type[T], limits: dict) -> None:
+    def __init__(self, node: iox.Node, name: str, request: Type, response: Type[T], qos: dict, events: dict) -> None:
         self.name = name
         self.request_type = request
         self.response_type = response
@@ -335,28 +355,22 @@ class RpcClient(Generic[T]):
                 node.service_builder(service_name)
                 .request_response(request, response)
                 .request_header(_U128)
-                .max_clients(limits["max_clients"])
-                .max_servers(limits["max_servers"])
-                .max_nodes(limits["max_nodes"])
-                .max_active_requests_per_client(limits["max_active_requests_per_client"])
-                .max_response_buffer_size(limits["max_response_buffer_size"])
+                .max_clients(qos["max_clients"])
+                .max_servers(qos["max_servers"])
+                .max_nodes(qos["max_nodes"])
+                .max_active_requests_per_client(qos["max_active_requests_per_client"])
+                .max_response_buffer_size(qos["max_response_buffer_size"])
+                .max_loaned_requests(qos["max_loaned_requests"])
+                .max_borrowed_responses_per_pending_response(qos["max_borrowed_responses_per_pending_response"])
+                .enable_safe_overflow_for_requests(qos["enable_safe_overflow_for_requests"])
+                .enable_safe_overflow_for_responses(qos["enable_safe_overflow_for_responses"])
+                .enable_fire_and_forget_requests(qos["enable_fire_and_forget_requests"])
                 .open_or_create()
             )
         except Exception as e:
             raise ConnectError(f"RPC {name!r}: request-response service") from e
-        ports = limits["max_clients"] + limits["max_servers"]
         try:
-            self._event = (
-                node.service_builder(service_name)
-                .event()
-                .max_listeners(ports)
-                .max_notifiers(ports)
-                .max_nodes(limits["max_nodes"])
-                .disable_notifier_created_event()
-                .disable_notifier_dropped_event()
-                .disable_notifier_dead_event()
-                .open_or_create()
-            )
+            self._event = _event_service(node, service_name, events)
             self._listener = (
                 self._event.listener_builder().name(iox.PortName.new(gen.RPC_CLIENT_LISTENER_NAME)).create()
             )
@@ -366,7 +380,7 @@ class RpcClient(Generic[T]):
             raise ConnectError(f"RPC {name!r}: client ports") from e
 
     def server_count(self) -> int:
-        return self._rpc.dynamic_config().number_of_servers()
+        return self._rpc.dynamic_config.number_of_servers
 
     def call(self, request, timeout_s: float) -> T:
         """Sends `request`, wakes the server and waits up to `timeout_s` for the answer."""

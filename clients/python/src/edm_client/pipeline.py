@@ -81,7 +81,7 @@ class Pipeline:
 
     def service_name(self, topic: str) -> str:
         """The iceoryx2 service name of `topic`: `edm/<prefix>/<topic>`."""
-        return f"edm/{self.prefix}/{topic}"
+        return gen.SERVICE_NAME_PATTERN.replace("{namespace}", self.prefix).replace("<topic>", topic)
 
     def _stream(self, topic: str):
         if topic not in gen.STREAMS:
@@ -92,16 +92,16 @@ class Pipeline:
         """The publisher of `topic` (opened on first use)."""
         self._live()
         if topic not in self._publishers:
-            payload, qos = self._stream(topic)
-            self._publishers[topic] = StreamPublisher(self._node, self.service_name(topic), payload, qos)
+            payload, qos, events = self._stream(topic)
+            self._publishers[topic] = StreamPublisher(self._node, self.service_name(topic), payload, qos, events)
         return self._publishers[topic]
 
     def subscriber(self, topic: str) -> StreamSubscriber:
         """The subscriber of `topic` (opened on first use)."""
         self._live()
         if topic not in self._subscribers:
-            payload, qos = self._stream(topic)
-            self._subscribers[topic] = StreamSubscriber(self._node, self.service_name(topic), payload, qos)
+            payload, qos, events = self._stream(topic)
+            self._subscribers[topic] = StreamSubscriber(self._node, self.service_name(topic), payload, qos, events)
         return self._subscribers[topic]
 
     # -- commands ------------------------------------------------------------------------
@@ -221,8 +221,10 @@ class Pipeline:
         _check_timeout(timeout_s)
         self._live()
         if "model_info" not in self._rpc:
-            request, response, limits = gen.RPCS["model_info"]
-            self._rpc["model_info"] = RpcClient(self._node, self.service_name("model_info"), request, response, limits)
+            request, response, qos, events = gen.RPCS["model_info"]
+            self._rpc["model_info"] = RpcClient(
+                self._node, self.service_name("model_info"), request, response, qos, events
+            )
         return self._rpc["model_info"].call(gen.ModelInfoRequest(), timeout_s)
 
     # -- lifetime ------------------------------------------------------------------------
