@@ -88,7 +88,7 @@ def test_the_wheel_driver_example_turns_wheel_commands_into_telemetry(procs, dom
                 tel = p.wait_for("wheel_telemetry", lambda _t: True, 5.0)
                 assert tel is not None, driver.stderr.read() if driver.poll() is not None else "no telemetry"
                 assert tel.wheel_count == w.wheel_count == 4
-                assert all(abs(tel.momentum_nms[i] - expected[i]) <= 1e-12 for i in range(4))
+                assert all(abs(tel.momentum_nms[i] - expected[i]) <= 1e-12 for i in range(4)), (k, tel.momentum_nms[:4], expected)
                 assert all(abs(tel.speed_rad_s[i] - expected[i] / 0.05) <= 1e-9 for i in range(4))
             assert max(abs(h) for h in expected) > 0, "a test with zero torque could not fail"
         out, err = driver.communicate(timeout=15)

@@ -105,8 +105,10 @@ def test_every_class_of_bad_command_is_rejected_and_counted(procs, domain):
             CommandRejection.ACCELERATION_LIMIT: raw(seq + 5, qdd=[info.acceleration_max[0] * 1.5] + [0.0] * (n - 1)),
         }
         assert math.isfinite(info.velocity_max[0]) and math.isfinite(info.acceleration_max[0])
-        before = p.health(1.0)
-        assert before.rejected_by_reason[:] == [0] * 8
+        # The newest Health may predate the first command's: wait for one that counted it.
+        before = p.wait_for("health", lambda h: h.commands_accepted >= 1, 5.0)
+        assert before is not None and before.commands_accepted == 1, procs.log_text()
+        assert before.rejected_by_reason[:] == [0] * ec.REJECTION_REASONS
         for reason, command in bad.items():
             p.publish_raw(command)
             # Health counts every rejection; events are rate-limited (see the interface).
@@ -120,12 +122,48 @@ def test_every_class_of_bad_command_is_rejected_and_counted(procs, domain):
         bad[CommandRejection.DUPLICATE_SEQUENCE] = None
         bad[CommandRejection.OUT_OF_ORDER_SEQUENCE] = None
         h = p.wait_for("health", lambda h: sum(h.rejected_by_reason) >= len(bad), 2.0)
-        assert [h.rejected_by_reason[r] for r in range(8)] == [1, 1, 1, 1, 1, 1, 1, 0]
+        # DISCONTINUOUS is edm-sim's check (next test): edm-disturbance never counts it.
+        assert [h.rejected_by_reason[r] for r in range(ec.REJECTION_REASONS)] == [1, 1, 1, 1, 1, 1, 1, 0]
         assert h.commands_accepted == before.commands_accepted + 1
         details = {e.detail for e in p.receive("event", 0.5) if e.code == EventCode.COMMAND_REJECTED}
         assert details and details <= {int(r) for r in bad}
         # Still alive and computing.
         report_for(p, p.publish_command(good), procs)
+
+
+def test_the_simulator_rejects_a_jump_of_its_prescribed_arm(procs, domain):
+    # edm-sim has no Health stream: its rejections are Events (code, detail = reason, source).
+    procs.start(
+        "edm-sim", "--model", MODEL, "--prefix", "jump", "--mode", "lockstep", "--control", "free", "--step", "0.001"
+    )
+    with join(domain, "jump", subscribe=("sim_state", "event")) as p:
+        wait_until("edm-sim's command subscriber", lambda: p.publisher("joint_command").subscriber_count() > 0, 15, procs)
+        first = p.publish_command([0.2, 0.4, -0.3])
+        assert p.wait_for("sim_state", lambda s: s.command_sequence == first, 5.0) is not None, procs.log_text()
+        jump = p.publish_command([0.2 + 0.5, 0.4, -0.3])
+        rejected = p.wait_for("event", lambda e: e.code == EventCode.COMMAND_REJECTED, 5.0)
+        assert rejected is not None, procs.log_text()
+        assert (rejected.detail, rejected.source) == (CommandRejection.DISCONTINUOUS, ec.Source.EDM_SIM)
+        assert rejected.sequence == jump
+        again = p.publish_command([0.2, 0.4, -0.3])  # continuous again: accepted
+        state = p.wait_for("sim_state", lambda s: s.command_sequence == again, 5.0)
+        assert state is not None, procs.log_text()
+        assert state.commands_accepted == 2  # the first and the last, not the jump
+
+
+def test_services_the_client_created_first_are_opened_by_the_rust_service(procs, domain):
+    # The client creates every service it uses (QoS from the interface) before edm-disturbance
+    # exists; other QoS would make the service's open_or_create fail (a known gap).
+    with join(domain, "first", subscribe=ec.SERVICE_OUTPUTS) as p:
+        p.publisher("joint_command")
+        p.publisher("wheel_telemetry")
+        assert p.subscriber("disturbance_report").publisher_count() == 0
+        start_service(procs, "first")
+        wait_until("the service's health", lambda: p.health(0.05) is not None, 15, procs)
+        assert p.subscriber("disturbance_report").publisher_count() == 1
+        seq = p.publish_command([0.2, 0.4, -0.3], [0.1, 0.0, 0.0])
+        r = report_for(p, seq, procs)
+        assert r.dof == 3 and any(abs(w) > 0 for w in r.omega_b_rad_s)
 
 
 def test_model_query_is_answered(procs, domain, bins):
