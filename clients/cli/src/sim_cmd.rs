@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use edm_simulation::{
-    ArmMode, ControlMode, Feedforward, SimConfig, Simulator, WheelLimit, trajectory::parse_csv,
+    ArmMode, ControlMode, Feedforward, LimitKind, SimConfig, Simulator, trajectory::parse_csv,
 };
 use serde_json::json;
 
@@ -99,7 +99,7 @@ pub(crate) struct SimArgs {
 /// One (wheel, limit) pair's clipping over the run.
 struct ClipSummary {
     wheel: usize,
-    limit: WheelLimit,
+    limit: LimitKind,
     first_s: f64,
     last_s: f64,
     steps: u64,

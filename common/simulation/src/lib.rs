@@ -28,7 +28,8 @@ pub mod trajectory;
 
 pub use config::{ArmMode, ControlMode, Feedforward, SimConfig};
 pub use control::jets::JetOutput;
-pub use control::wheels::{ClipEpisode, SeverityChange, WheelLimit, WheelTelemetry};
+pub use control::wheels::{ClipEpisode, SeverityChange, WheelTelemetry};
+pub use edm_wheels::{LimitKind, Severity};
 pub use error::SimError;
 pub use motion::JointCommand;
 pub use simulator::Simulator;

@@ -20,8 +20,7 @@
 
 use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;
-use edm_wheels::WheelCluster;
-use edm_wheels::monitor::Thresholds;
+use edm_wheels::{Thresholds, WheelCluster, WheelPipeline};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::config::{ArmMode, ControlMode, Feedforward, SimConfig};
@@ -161,11 +160,10 @@ impl Simulator {
                 hysteresis: w.monitor_hysteresis_fraction,
             };
             let ctl = WheelController::new(
-                cluster,
+                WheelPipeline::new(cluster, thresholds),
                 Matrix3::zeros(),
                 Matrix3::zeros(),
                 w.attitude_feedback,
-                thresholds,
             );
             (Some(ctl), rotors)
         } else {
@@ -822,7 +820,14 @@ impl Simulator {
     pub fn wheel_names(&self) -> Vec<&str> {
         self.wheels
             .as_ref()
-            .map(|w| w.cluster.wheels().iter().map(|s| s.name.as_str()).collect())
+            .map(|w| {
+                w.pipeline
+                    .cluster()
+                    .wheels()
+                    .iter()
+                    .map(|s| s.name.as_str())
+                    .collect()
+            })
             .unwrap_or_default()
     }
     /// Every run of steps in which a limit clipped a wheel torque.

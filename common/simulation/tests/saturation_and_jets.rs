@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used)]
 
 use edm_simulation::{
-    ControlMode, Feedforward, Profile, ProfiledPath, SimConfig, Simulator, Trajectory, WheelLimit,
+    ControlMode, Feedforward, LimitKind, Profile, ProfiledPath, SimConfig, Simulator, Trajectory,
 };
 use edm_testkit::shipped_model;
 
@@ -81,7 +81,7 @@ fn undersized_wheels_saturate_visibly_and_the_attitude_then_drifts() {
     let first = sim
         .clip_episodes()
         .iter()
-        .find(|e| e.limit == WheelLimit::Speed)
+        .find(|e| e.limit == LimitKind::Speed)
         .expect("the speed limit must be reported");
     assert_eq!(
         names[first.wheel], "rw_z",

@@ -185,7 +185,7 @@ impl WheelCluster {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn pyramid() -> WheelClusterConfig {

@@ -8,39 +8,46 @@
 //! Each step sees the result of the previous one; every limit that changed the value is
 //! reported.
 
+use edm_codes::LimitKind;
+
 use crate::cluster::WheelSpec;
 
-/// Which limits changed a wheel's torque (bit set).
+/// Which limits changed a wheel's torque: a set of [`LimitKind`]s, stored as the bits of a
+/// wheel command's `limit_flags` ([`LimitKind::flag_bit`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct LimitFlags(pub u8);
 
 impl LimitFlags {
     pub const NONE: LimitFlags = LimitFlags(0);
-    pub const TORQUE: LimitFlags = LimitFlags(1);
-    pub const MINIMUM_TORQUE: LimitFlags = LimitFlags(2);
-    pub const POWER: LimitFlags = LimitFlags(4);
-    pub const SPEED: LimitFlags = LimitFlags(8);
+    pub const TORQUE: LimitFlags = LimitFlags::of(LimitKind::Torque);
+    pub const MINIMUM_TORQUE: LimitFlags = LimitFlags::of(LimitKind::MinimumTorque);
+    pub const POWER: LimitFlags = LimitFlags::of(LimitKind::Power);
+    pub const SPEED: LimitFlags = LimitFlags::of(LimitKind::Speed);
 
+    /// The set holding `kind` alone (empty for a kind that never acts).
+    pub const fn of(kind: LimitKind) -> LimitFlags {
+        LimitFlags(kind.flag_bit())
+    }
     pub fn contains(self, other: LimitFlags) -> bool {
         self.0 & other.0 == other.0 && other.0 != 0
+    }
+    /// True if the limit `kind` acted.
+    pub fn has(self, kind: LimitKind) -> bool {
+        self.contains(LimitFlags::of(kind))
     }
     pub fn is_empty(self) -> bool {
         self.0 == 0
     }
-    fn insert(&mut self, other: LimitFlags) {
-        self.0 |= other.0;
+    fn insert(&mut self, kind: LimitKind) {
+        self.0 |= kind.flag_bit();
+    }
+    /// The limits that acted, in application order.
+    pub fn kinds(self) -> impl Iterator<Item = LimitKind> {
+        LimitKind::APPLIED.into_iter().filter(move |k| self.has(*k))
     }
     /// Names of the limits that acted, in application order.
     pub fn names(self) -> impl Iterator<Item = &'static str> {
-        [
-            (LimitFlags::TORQUE, "torque"),
-            (LimitFlags::MINIMUM_TORQUE, "minimum_torque"),
-            (LimitFlags::POWER, "power"),
-            (LimitFlags::SPEED, "speed"),
-        ]
-        .into_iter()
-        .filter(move |(f, _)| self.contains(*f))
-        .map(|(_, n)| n)
+        self.kinds().map(LimitKind::name)
     }
 }
 
@@ -51,36 +58,21 @@ pub fn limit_wheel(spec: &WheelSpec, commanded: f64, speed: f64) -> (f64, LimitF
     let mut u = commanded;
     if u.abs() > spec.torque_max {
         u = spec.torque_max.copysign(u);
-        flags.insert(LimitFlags::TORQUE);
+        flags.insert(LimitKind::Torque);
     }
     if u != 0.0 && u.abs() < spec.torque_min {
         u = 0.0;
-        flags.insert(LimitFlags::MINIMUM_TORQUE);
+        flags.insert(LimitKind::MinimumTorque);
     }
     if u * speed > spec.power_max {
         u = (spec.power_max / speed.abs()).copysign(u);
-        flags.insert(LimitFlags::POWER);
+        flags.insert(LimitKind::Power);
     }
     if speed.abs() >= spec.speed_max && u * speed > 0.0 {
         u = 0.0;
-        flags.insert(LimitFlags::SPEED);
+        flags.insert(LimitKind::Speed);
     }
     (u, flags)
-}
-
-/// Applies [`limit_wheel`] to every wheel of a cluster. All slices have one entry per wheel.
-pub fn apply_limits(
-    specs: &[WheelSpec],
-    commanded: &[f64],
-    speeds: &[f64],
-    applied: &mut [f64],
-    flags: &mut [LimitFlags],
-) {
-    for (k, spec) in specs.iter().enumerate() {
-        let (u, f) = limit_wheel(spec, commanded[k], speeds[k]);
-        applied[k] = u;
-        flags[k] = f;
-    }
 }
 
 #[cfg(test)]
@@ -128,5 +120,11 @@ mod tests {
         assert!((u - 0.125).abs() < 1e-15);
         assert!(f.contains(LimitFlags::TORQUE) && f.contains(LimitFlags::POWER));
         assert_eq!(f.names().collect::<Vec<_>>(), ["torque", "power"]);
+        assert_eq!(f.0, 1 | 4, "the wire bits of torque and power");
+        assert!(f.has(LimitKind::Torque) && !f.has(LimitKind::Speed));
+        assert!(
+            !f.has(LimitKind::Momentum),
+            "momentum never acts on a command"
+        );
     }
 }

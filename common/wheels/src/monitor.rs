@@ -1,6 +1,7 @@
 //! Saturation monitoring with hysteresis.
 //!
-//! For each wheel and each kind (torque, momentum, speed, power) a usage fraction is
+//! For each wheel and each monitored kind ([`LimitKind::MONITORED`]: torque, momentum,
+//! speed, power) a usage fraction is
 //! computed every update: `|u_cmd| / u_max`, `|h| / (J Ω_max)`, `|Ω| / Ω_max`, `max(u Ω, 0) /
 //! P_max`. A severity rises as soon as the fraction crosses its threshold (caution, warning,
 //! saturated) and falls only once the fraction is `hysteresis` below the threshold, so a
@@ -8,35 +9,15 @@
 //! limit seen two ways (`h = J Ω`); both are reported because hardware telemetry gives one or
 //! the other. Storage is fixed-size: no allocation per update.
 
+use edm_codes::{LimitKind, Severity};
+
 use crate::MAX_WHEELS;
 use crate::cluster::WheelSpec;
 
-/// How close a wheel is to a limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
-pub enum Severity {
-    #[default]
-    Nominal = 0,
-    Caution = 1,
-    Warning = 2,
-    Saturated = 3,
-}
-
-/// Which limit a warning is about.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SaturationKind {
-    Torque = 0,
-    Momentum = 1,
-    Speed = 2,
-    Power = 3,
-}
-
-impl SaturationKind {
-    pub const ALL: [SaturationKind; 4] = [
-        SaturationKind::Torque,
-        SaturationKind::Momentum,
-        SaturationKind::Speed,
-        SaturationKind::Power,
-    ];
+/// Where a monitored kind's state is kept ([`LimitKind::MONITORED`] order); `None` for
+/// limits that only act ([`LimitKind::MinimumTorque`]).
+fn slot(kind: LimitKind) -> Option<usize> {
+    LimitKind::MONITORED.iter().position(|k| *k == kind)
 }
 
 /// Thresholds as fractions of the limit.
@@ -65,7 +46,8 @@ impl Default for Thresholds {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition {
     pub wheel: usize,
-    pub kind: SaturationKind,
+    /// One of [`LimitKind::MONITORED`].
+    pub kind: LimitKind,
     pub from: Severity,
     pub to: Severity,
     /// `1 − fraction`: what is left of the limit (negative beyond it).
@@ -98,13 +80,15 @@ impl SaturationMonitor {
     pub fn new(thresholds: Thresholds) -> Self {
         SaturationMonitor {
             thresholds,
-            state: [[Severity::Nominal; 4]; MAX_WHEELS],
+            state: [[Severity::Info; 4]; MAX_WHEELS],
             fraction: [[0.0; 4]; MAX_WHEELS],
         }
     }
 
-    pub fn severity(&self, wheel: usize, kind: SaturationKind) -> Severity {
-        self.state[wheel][kind as usize]
+    /// The severity of `kind` at `wheel` ([`Severity::Info`]: nominal, also for a kind that
+    /// is not monitored).
+    pub fn severity(&self, wheel: usize, kind: LimitKind) -> Severity {
+        slot(kind).map_or(Severity::Info, |i| self.state[wheel][i])
     }
 
     /// The highest severity over all wheels and kinds.
@@ -114,7 +98,7 @@ impl SaturationMonitor {
             .flatten()
             .copied()
             .max()
-            .unwrap_or_default()
+            .unwrap_or(Severity::Info)
     }
 
     /// Updates from one reading per wheel; calls `on_transition` for every change.
@@ -139,8 +123,7 @@ impl SaturationMonitor {
             } else {
                 f64::INFINITY
             };
-            for kind in SaturationKind::ALL {
-                let i = kind as usize;
+            for (i, kind) in LimitKind::MONITORED.into_iter().enumerate() {
                 let f = fractions[i];
                 self.fraction[k][i] = f;
                 let from = self.state[k][i];
@@ -148,7 +131,7 @@ impl SaturationMonitor {
                 if to != from {
                     self.state[k][i] = to;
                     let tts = match kind {
-                        SaturationKind::Momentum | SaturationKind::Speed => time_to_saturation,
+                        LimitKind::Momentum | LimitKind::Speed => time_to_saturation,
                         _ => f64::INFINITY,
                     };
                     on_transition(Transition {
@@ -165,8 +148,8 @@ impl SaturationMonitor {
     }
 
     /// The usage fraction of the last update.
-    pub fn fraction(&self, wheel: usize, kind: SaturationKind) -> f64 {
-        self.fraction[wheel][kind as usize]
+    pub fn fraction(&self, wheel: usize, kind: LimitKind) -> f64 {
+        slot(kind).map_or(0.0, |i| self.fraction[wheel][i])
     }
 
     /// Rising follows the thresholds; falling follows them lowered by the hysteresis.
@@ -188,7 +171,7 @@ impl SaturationMonitor {
         } else if f >= t.caution - lowered_by {
             Severity::Caution
         } else {
-            Severity::Nominal
+            Severity::Info
         }
     }
 }
@@ -225,7 +208,7 @@ mod tests {
         let mut seen = Vec::new();
         for h in [1.0, 3.6, 4.3, 5.0, 4.9, 4.6, 3.4, 3.3, 2.0] {
             m.update(&specs, &[reading(h, 0.1)], |t| {
-                if t.kind == SaturationKind::Momentum {
+                if t.kind == LimitKind::Momentum {
                     seen.push((h, t.to, t.time_to_saturation_s));
                 }
             });
@@ -242,7 +225,7 @@ mod tests {
                 // 3.4 (0.68) is below warning − 0.05 but not below caution − 0.05; 3.3 (0.66)
                 // stays caution too.
                 (3.4, Severity::Caution),
-                (2.0, Severity::Nominal),
+                (2.0, Severity::Info),
             ]
         );
         // Time to saturation at 3.6 N·m·s growing at 0.1 N·m: 14 s.
@@ -255,7 +238,7 @@ mod tests {
         let mut m = SaturationMonitor::new(Thresholds::default());
         let mut last = None;
         m.update(&specs, &[reading(0.0, 0.5)], |t| {
-            if t.kind == SaturationKind::Torque {
+            if t.kind == LimitKind::Torque {
                 last = Some(t);
             }
         });

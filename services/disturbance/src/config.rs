@@ -81,12 +81,13 @@ struct LimitsFile {
 
 impl Default for LimitsFile {
     fn default() -> Self {
+        let d = LimitSettings::default();
         LimitsFile {
-            check_position: true,
-            check_velocity: true,
-            check_acceleration: true,
-            default_velocity_max: None,
-            default_acceleration_max: None,
+            check_position: d.check_position,
+            check_velocity: d.check_velocity,
+            check_acceleration: d.check_acceleration,
+            default_velocity_max: d.default_velocity_max,
+            default_acceleration_max: d.default_acceleration_max,
         }
     }
 }
@@ -178,15 +179,8 @@ pub struct LoopSettings {
     pub lock_memory: bool,
 }
 
-/// Validated limit-checking settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LimitSettings {
-    pub check_position: bool,
-    pub check_velocity: bool,
-    pub check_acceleration: bool,
-    pub default_velocity_max: Option<f64>,
-    pub default_acceleration_max: Option<f64>,
-}
+/// Validated limit-checking settings (the `[limits]` table), shared with the simulator.
+pub use edm_command::LimitSettings;
 
 /// Validated saturation thresholds.
 #[derive(Debug, Clone, Copy, PartialEq)]

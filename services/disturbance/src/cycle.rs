@@ -6,15 +6,15 @@ use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;
 use edm_msgs::codes::REJECTION_REASONS;
 use edm_msgs::{
-    CommandRejection, DisturbanceReport, EventCode, Health, JointCommand, LimitKind, MAX_JOINTS,
+    CommandRejection, DisturbanceReport, EventCode, Health, JointCommand, MAX_JOINTS,
     ModelInfoResponse, OutputMode, SaturationWarning, Severity, WheelCommand, WheelTelemetry,
     encode_name,
 };
-use edm_wheels::{SaturationKind, Transition};
+use edm_wheels::Transition;
 use nalgebra::Vector3;
 
 use crate::config::ServiceConfig;
-use crate::validation::{CommandValidator, JointBounds};
+use crate::validation::{CommandValidator, JointBounds, record_rejection};
 use crate::wheels::WheelState;
 use edm_msgs::{EventQueue, Occurrence};
 
@@ -53,24 +53,6 @@ pub struct DisturbanceCycle {
     warnings: [SaturationWarning; WARNING_CAPACITY],
     warning_count: usize,
     health: Health,
-}
-
-fn kind_code(kind: SaturationKind) -> LimitKind {
-    match kind {
-        SaturationKind::Torque => LimitKind::Torque,
-        SaturationKind::Momentum => LimitKind::Momentum,
-        SaturationKind::Speed => LimitKind::Speed,
-        SaturationKind::Power => LimitKind::Power,
-    }
-}
-
-fn severity_code(s: edm_wheels::Severity) -> Severity {
-    match s {
-        edm_wheels::Severity::Nominal => Severity::Info,
-        edm_wheels::Severity::Caution => Severity::Caution,
-        edm_wheels::Severity::Warning => Severity::Warning,
-        edm_wheels::Severity::Saturated => Severity::Saturated,
-    }
 }
 
 impl DisturbanceCycle {
@@ -131,21 +113,19 @@ impl DisturbanceCycle {
 
     /// Validates a command that arrived; the newest accepted one is computed at the next step.
     pub fn offer_command(&mut self, cmd: &JointCommand, now_ns: u64) {
-        match self.validator.check(cmd) {
+        match self.validator.admit(cmd) {
             Ok(()) => {
                 self.pending = Some(*cmd);
                 self.last_accept_ns = Some(now_ns);
                 self.health.commands_accepted += 1;
             }
-            Err(reason) => {
-                self.health.rejected_by_reason[reason.code() as usize] += 1;
-                self.events.push_rate_limited(
-                    now_ns,
-                    Occurrence::new(EventCode::CommandRejected, Severity::Warning)
-                        .detail(reason.code())
-                        .sequence(cmd.sequence),
-                );
-            }
+            Err(reason) => record_rejection(
+                &mut self.health.rejected_by_reason,
+                &mut self.events,
+                now_ns,
+                reason,
+                cmd.sequence,
+            ),
         }
     }
 
@@ -298,8 +278,8 @@ impl DisturbanceCycle {
                     stamp_ns: now_ns,
                     margin: t.margin,
                     time_to_saturation_s: t.time_to_saturation_s,
-                    severity: severity_code(t.to).code(),
-                    kind: kind_code(t.kind).code(),
+                    severity: t.to.code(),
+                    kind: t.kind.code(),
                     wheel: t.wheel as u8,
                     reserved: [0; 5],
                 };

@@ -4,7 +4,9 @@
 //! Everything is preallocated when the core is built; after the first accepted joint
 //! command nothing here allocates (checked by `tests/no_allocation.rs`).
 
+use edm_command::{CommandValidator, JointBounds, LimitSettings, record_rejection};
 use edm_model::Model;
+use edm_msgs::codes::REJECTION_REASONS;
 use edm_msgs::{
     CommandRejection, EventCode, JointCommand, MAX_JOINTS, MAX_WHEELS, OutputMode, Severity,
     WheelCommand,
@@ -13,8 +15,8 @@ use edm_simulation::{ArmMode, Feedforward, SimConfig, SimError, Simulator};
 use serde::Serialize;
 
 use crate::events::{
-    EventQueue, FAILED_JOINT_COMMAND, FAILED_WHEEL_COMMAND, Occurrence, REJECTED_DISCONTINUOUS,
-    STALE_JOINT_COMMANDS, STALE_WHEEL_COMMANDS,
+    EventQueue, FAILED_JOINT_COMMAND, FAILED_WHEEL_COMMAND, Occurrence, STALE_JOINT_COMMANDS,
+    STALE_WHEEL_COMMANDS,
 };
 
 /// Largest jump (rad or m) between the arm's present position and a new joint command that
@@ -63,6 +65,9 @@ pub struct CoreOptions {
     pub timeout_action: TimeoutAction,
     /// Rate limit of repeated events of one kind (ns).
     pub event_min_interval_ns: u64,
+    /// The joint limits commands are checked against (as the disturbance service's
+    /// `[limits]`; default: every check on, the model's limits).
+    pub limits: LimitSettings,
 }
 
 impl Default for CoreOptions {
@@ -70,6 +75,7 @@ impl Default for CoreOptions {
         CoreOptions {
             timeout_action: TimeoutAction::Zero,
             event_min_interval_ns: 200_000_000,
+            limits: LimitSettings::default(),
         }
     }
 }
@@ -77,7 +83,8 @@ impl Default for CoreOptions {
 /// Why a joint command was not used.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rejection {
-    /// Failed a check of its own (joint count, finiteness, sequence).
+    /// Failed the checks every process makes (`edm_command::CommandValidator`: joint count,
+    /// finiteness, limits, sequence), or its extrapolation was not finite.
     Invalid(CommandRejection),
     /// A prescribed arm cannot jump: `joint` would move by `jump` (rad or m) at once.
     Discontinuous { joint: usize, jump: f64 },
@@ -111,9 +118,9 @@ pub struct Counters {
     pub steps: u64,
     pub commands_received: u64,
     pub commands_accepted: u64,
-    /// Rejected joint commands by [`CommandRejection`] code; index 7 counts discontinuous
-    /// commands ([`REJECTED_DISCONTINUOUS`]).
-    pub rejected_by_reason: [u64; 8],
+    /// Rejected joint commands by [`CommandRejection`] code (the same reasons as the
+    /// service's `Health`; [`CommandRejection::Discontinuous`] is the simulator's own).
+    pub rejected_by_reason: [u64; REJECTION_REASONS],
     /// Commands the simulator itself refused.
     pub commands_refused: u64,
     /// Lockstep steps that used the wheel command of their own joint command.
@@ -157,7 +164,7 @@ pub struct SimCore {
     wheel_count: usize,
     uses_wheel_commands: bool,
     prescribed: bool,
-    last_sequence: Option<u64>,
+    validator: CommandValidator,
     /// The sequence of the last accepted command, kept across commander changes (for the
     /// state message).
     last_accepted_sequence: u64,
@@ -195,6 +202,7 @@ impl SimCore {
         if dof > MAX_JOINTS {
             return Err(CoreError::TooManyJoints(dof));
         }
+        let validator = CommandValidator::new(JointBounds::new(&model, &options.limits));
         let sim = Simulator::new(model, config)?;
         let wheel_count = sim.state().wheel_speed_rad_s.len();
         if wheel_count > MAX_WHEELS {
@@ -214,7 +222,7 @@ impl SimCore {
             dof,
             wheel_count,
             uses_wheel_commands,
-            last_sequence: None,
+            validator,
             last_accepted_sequence: 0,
             ring: vec![
                 Slot {
@@ -271,10 +279,11 @@ impl SimCore {
     }
     /// The sequence of the last accepted joint command.
     pub fn last_sequence(&self) -> Option<u64> {
-        self.last_sequence
+        self.validator.last_sequence()
     }
 
-    /// Checks a joint command and hands it to the simulator. `extrapolate_s` (s) moves it
+    /// Checks a joint command — the checks every process makes (`edm-command`), then the
+    /// simulator's own — and hands it to the simulator. `extrapolate_s` (s) moves it
     /// along its own constant-acceleration motion first (`q + q̇ s + ½ q̈ s²`): real time uses
     /// it to bring a command stamped at the commander's time to the simulation's present;
     /// lockstep passes 0. A prescribed arm accepts only commands within [`SNAP_TOLERANCE`]
@@ -291,7 +300,7 @@ impl SimCore {
         match outcome {
             Ok(()) => {
                 self.counters.commands_accepted += 1;
-                self.last_sequence = Some(cmd.sequence);
+                self.validator.accept(cmd);
                 self.last_accepted_sequence = cmd.sequence;
                 self.last_accept_ns = Some(now_ns);
                 if self.holding {
@@ -304,23 +313,9 @@ impl SimCore {
                     );
                 }
             }
-            Err(Rejection::Invalid(reason)) => {
-                self.counters.rejected_by_reason[usize::from(reason.code())] += 1;
-                self.events.push_rate_limited(
-                    now_ns,
-                    Occurrence::new(EventCode::CommandRejected, Severity::Warning)
-                        .detail(reason.code())
-                        .sequence(cmd.sequence),
-                );
-            }
+            Err(Rejection::Invalid(reason)) => self.reject(now_ns, reason, cmd.sequence),
             Err(Rejection::Discontinuous { .. }) => {
-                self.counters.rejected_by_reason[usize::from(REJECTED_DISCONTINUOUS)] += 1;
-                self.events.push_rate_limited(
-                    now_ns,
-                    Occurrence::new(EventCode::CommandRejected, Severity::Warning)
-                        .detail(REJECTED_DISCONTINUOUS)
-                        .sequence(cmd.sequence),
-                );
+                self.reject(now_ns, CommandRejection::Discontinuous, cmd.sequence)
             }
             Err(Rejection::Refused) => {
                 self.counters.commands_refused += 1;
@@ -335,22 +330,15 @@ impl SimCore {
         outcome
     }
 
+    /// The one rejection path (`edm_command::record_rejection`): counter, then event.
+    fn reject(&mut self, now_ns: u64, reason: CommandRejection, sequence: u64) {
+        let counts = &mut self.counters.rejected_by_reason;
+        record_rejection(counts, &mut self.events, now_ns, reason, sequence);
+    }
+
     fn check_and_apply(&mut self, cmd: &JointCommand, s: f64) -> Result<(), Rejection> {
-        if cmd.dof as usize != self.dof {
-            return Err(Rejection::Invalid(CommandRejection::WrongDof));
-        }
+        self.validator.check(cmd).map_err(Rejection::Invalid)?;
         let (q, qd, qdd) = (cmd.q(), cmd.qd(), cmd.qdd());
-        if !q.iter().chain(qd).chain(qdd).all(|v| v.is_finite()) {
-            return Err(Rejection::Invalid(CommandRejection::NonFinite));
-        }
-        if let Some(last) = self.last_sequence {
-            if cmd.sequence == last {
-                return Err(Rejection::Invalid(CommandRejection::DuplicateSequence));
-            }
-            if cmd.sequence < last {
-                return Err(Rejection::Invalid(CommandRejection::OutOfOrderSequence));
-            }
-        }
         let s = if s.is_finite() { s } else { 0.0 };
         for j in 0..self.dof {
             self.cmd_q[j] = q[j] + qd[j] * s + 0.5 * qdd[j] * s * s;
@@ -381,7 +369,7 @@ impl SimCore {
     /// A new commander may start its sequence again (the previous one left or died); the
     /// wheel commands remembered for the old sequence are forgotten.
     pub fn reset_sequence(&mut self) {
-        self.last_sequence = None;
+        self.validator.reset_sequence();
         for slot in &mut self.ring {
             slot.used = false;
         }
@@ -409,7 +397,7 @@ impl SimCore {
             now_ns,
             Occurrence::new(EventCode::CommandsStale, Severity::Warning)
                 .detail(STALE_JOINT_COMMANDS)
-                .sequence(self.last_sequence.unwrap_or(0))
+                .sequence(self.last_sequence().unwrap_or(0))
                 .value(since),
         );
         Ok(())
@@ -575,7 +563,7 @@ impl SimCore {
                 now_ns,
                 Occurrence::new(EventCode::WheelClipped, Severity::Caution)
                     .detail(newest.wheel as u8)
-                    .sequence(self.last_sequence.unwrap_or(0)),
+                    .sequence(self.last_sequence().unwrap_or(0)),
             );
         }
         Ok(())

@@ -10,8 +10,8 @@ pub const STALE_JOINT_COMMANDS: u8 = 0;
 /// `detail` of [`edm_msgs::EventCode::CommandsStale`] / [`edm_msgs::EventCode::CommandsResumed`]: wheel commands
 /// (lockstep: the wheel command for a joint command did not come in time).
 pub const STALE_WHEEL_COMMANDS: u8 = 1;
-/// `detail` of [`edm_msgs::EventCode::CommandRejected`] beyond [`edm_msgs::CommandRejection`]: a
-/// prescribed arm cannot jump — the command's position is more than
+/// `detail` of [`edm_msgs::EventCode::CommandRejected`] for the simulator's own rule after the
+/// common checks: a prescribed arm cannot jump — the command's position is more than
 /// [`crate::core::SNAP_TOLERANCE`] from the arm's present position.
 pub const REJECTED_DISCONTINUOUS: u8 = CommandRejection::Discontinuous as u8;
 /// `detail` of [`edm_msgs::EventCode::ComputeFailed`]: a simulator step failed (the process stops).

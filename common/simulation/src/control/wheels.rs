@@ -1,62 +1,26 @@
 //! The wheel command of one step: feedforward (from the kernel or from outside) plus an
-//! optional attitude PD, distributed by `u = G⁺ τ`, limited by `edm_wheels::apply_limits`
-//! (torque, minimum torque, power, speed — in that order) and monitored by the
-//! `SaturationMonitor`. Every clip and every severity change is recorded with its time.
+//! optional attitude PD, through the one `edm_wheels::WheelPipeline` (`u = G⁺ τ`, the limits
+//! torque, minimum torque, power, speed — in that order — and the saturation monitor), as
+//! the disturbance service's command goes. Every clip and every severity change is recorded
+//! with its time.
 //!
 //! Sign: `τ` here is the torque the motors apply to the rotors (`G u`); the spacecraft feels
 //! `−G u`. To produce a body torque `−K_p φ − K_d ω` the wheels are commanded
 //! `τ_fb = K_p φ + K_d ω`.
 
-use edm_wheels::monitor::{Thresholds, WheelReading};
-use edm_wheels::{
-    LimitFlags, MAX_WHEELS, SaturationKind, SaturationMonitor, Severity, WheelCluster, apply_limits,
-};
+use edm_wheels::{LimitFlags, LimitKind, MAX_WHEELS, Severity, WheelPipeline};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 /// Most clip episodes and severity changes kept; later ones are counted, not stored.
 pub const EVENT_CAPACITY: usize = 1024;
 
-/// The limit that clipped a wheel torque.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum WheelLimit {
-    Torque,
-    MinimumTorque,
-    Power,
-    Speed,
-}
-
-impl WheelLimit {
-    pub const ALL: [WheelLimit; 4] = [
-        WheelLimit::Torque,
-        WheelLimit::MinimumTorque,
-        WheelLimit::Power,
-        WheelLimit::Speed,
-    ];
-    fn flag(self) -> LimitFlags {
-        match self {
-            WheelLimit::Torque => LimitFlags::TORQUE,
-            WheelLimit::MinimumTorque => LimitFlags::MINIMUM_TORQUE,
-            WheelLimit::Power => LimitFlags::POWER,
-            WheelLimit::Speed => LimitFlags::SPEED,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            WheelLimit::Torque => "torque",
-            WheelLimit::MinimumTorque => "minimum_torque",
-            WheelLimit::Power => "power",
-            WheelLimit::Speed => "speed",
-        }
-    }
-}
-
 /// A run of consecutive steps in which one limit clipped one wheel's torque.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ClipEpisode {
     pub wheel: usize,
-    pub limit: WheelLimit,
+    /// One of [`LimitKind::APPLIED`] (serialised by name).
+    pub limit: LimitKind,
     /// Start of the first clipped step (s).
     pub start_s: f64,
     /// End of the last clipped step so far (s).
@@ -71,8 +35,9 @@ pub struct ClipEpisode {
 pub struct SeverityChange {
     pub time_s: f64,
     pub wheel: usize,
-    /// `torque`, `momentum`, `speed` or `power`.
+    /// The [`LimitKind`] name: `torque`, `momentum`, `speed` or `power`.
     pub kind: &'static str,
+    /// [`Severity`] names: `info` (nominal), `caution`, `warning`, `saturated`.
     pub from: &'static str,
     pub to: &'static str,
     /// What is left of the limit, `1 − fraction` (negative beyond it).
@@ -114,22 +79,19 @@ impl Default for WheelTelemetry {
             momentum_n_m_s: [0.0; MAX_WHEELS],
             feedforward_b_nm: [0.0; 3],
             feedback_b_nm: [0.0; 3],
-            worst: Severity::Nominal,
+            worst: Severity::Info,
         }
     }
 }
 
 #[derive(Debug, Clone)]
 pub(crate) struct WheelController {
-    pub cluster: WheelCluster,
+    pub pipeline: WheelPipeline,
     pub kp: Matrix3<f64>,
     pub kd: Matrix3<f64>,
     pub feedback: bool,
-    monitor: SaturationMonitor,
-    commanded: Vec<f64>,
-    applied: Vec<f64>,
-    flags: Vec<LimitFlags>,
-    readings: Vec<WheelReading>,
+    /// Rotor momenta `J Ω` at the start of the step (N·m·s).
+    momentum: [f64; MAX_WHEELS],
     open: [[Option<usize>; 4]; MAX_WHEELS],
     pub episodes: Vec<ClipEpisode>,
     pub changes: Vec<SeverityChange>,
@@ -137,43 +99,20 @@ pub(crate) struct WheelController {
     pub telemetry: WheelTelemetry,
 }
 
-fn kind_name(k: SaturationKind) -> &'static str {
-    match k {
-        SaturationKind::Torque => "torque",
-        SaturationKind::Momentum => "momentum",
-        SaturationKind::Speed => "speed",
-        SaturationKind::Power => "power",
-    }
-}
-
-fn severity_name(s: Severity) -> &'static str {
-    match s {
-        Severity::Nominal => "nominal",
-        Severity::Caution => "caution",
-        Severity::Warning => "warning",
-        Severity::Saturated => "saturated",
-    }
-}
-
 impl WheelController {
     pub fn new(
-        cluster: WheelCluster,
+        pipeline: WheelPipeline,
         kp: Matrix3<f64>,
         kd: Matrix3<f64>,
         feedback: bool,
-        thresholds: Thresholds,
     ) -> WheelController {
-        let m = cluster.len();
+        let m = pipeline.cluster().len();
         WheelController {
-            cluster,
+            pipeline,
             kp,
             kd,
             feedback,
-            monitor: SaturationMonitor::new(thresholds),
-            commanded: vec![0.0; m],
-            applied: vec![0.0; m],
-            flags: vec![LimitFlags::NONE; m],
-            readings: vec![WheelReading::default(); m],
+            momentum: [0.0; MAX_WHEELS],
             open: [[None; 4]; MAX_WHEELS],
             episodes: Vec::with_capacity(EVENT_CAPACITY),
             changes: Vec::with_capacity(EVENT_CAPACITY),
@@ -187,7 +126,7 @@ impl WheelController {
 
     /// The applied torques of the last [`WheelController::command`] (N·m).
     pub fn applied(&self) -> &[f64] {
-        &self.applied
+        self.pipeline.applied()
     }
 
     /// Computes the step's wheel torques. `feedforward_b`: rotor torque `G u` wanted (N·m,
@@ -209,63 +148,48 @@ impl WheelController {
         } else {
             Vector3::zeros()
         };
-        let total = feedforward_b + feedback;
-        self.cluster.distribute(&total, &mut self.commanded);
-        for (u, e) in self.commanded.iter_mut().zip(external) {
-            *u += *e;
+        let m = self.pipeline.cluster().len();
+        for (k, spec) in self.pipeline.cluster().wheels().iter().enumerate() {
+            self.momentum[k] = spec.rotor_inertia * speeds[k];
         }
-        let specs = self.cluster.wheels();
-        apply_limits(
-            specs,
-            &self.commanded,
-            speeds,
-            &mut self.applied,
-            &mut self.flags,
-        );
-        for k in 0..specs.len() {
-            self.readings[k] = WheelReading {
-                commanded_torque: self.commanded[k],
-                applied_torque: self.applied[k],
-                momentum: specs[k].rotor_inertia * speeds[k],
-            };
-        }
-        self.record_clips(t, dt);
-        let specs = self.cluster.wheels();
         let (changes, dropped) = (&mut self.changes, &mut self.dropped_events);
-        self.monitor.update(specs, &self.readings, |tr| {
-            if changes.len() < EVENT_CAPACITY {
-                changes.push(SeverityChange {
-                    time_s: t,
-                    wheel: tr.wheel,
-                    kind: kind_name(tr.kind),
-                    from: severity_name(tr.from),
-                    to: severity_name(tr.to),
-                    margin: tr.margin,
-                    time_to_saturation_s: tr.time_to_saturation_s,
-                });
-            } else {
-                *dropped += 1;
-            }
-        });
+        let total = feedforward_b + feedback;
+        self.pipeline
+            .command(&total, external, &self.momentum[..m], |tr| {
+                if changes.len() < EVENT_CAPACITY {
+                    changes.push(SeverityChange {
+                        time_s: t,
+                        wheel: tr.wheel,
+                        kind: tr.kind.name(),
+                        from: tr.from.name(),
+                        to: tr.to.name(),
+                        margin: tr.margin,
+                        time_to_saturation_s: tr.time_to_saturation_s,
+                    });
+                } else {
+                    *dropped += 1;
+                }
+            });
+        self.record_clips(t, dt);
+        let p = &self.pipeline;
         let tel = &mut self.telemetry;
-        for k in 0..specs.len() {
-            tel.commanded_nm[k] = self.commanded[k];
-            tel.applied_nm[k] = self.applied[k];
-            tel.limits[k] = self.flags[k];
-            tel.speed_rad_s[k] = speeds[k];
-            tel.momentum_n_m_s[k] = self.readings[k].momentum;
-        }
+        tel.commanded_nm[..m].copy_from_slice(p.commanded());
+        tel.applied_nm[..m].copy_from_slice(p.applied());
+        tel.limits[..m].copy_from_slice(p.flags());
+        tel.speed_rad_s[..m].copy_from_slice(&speeds[..m]);
+        tel.momentum_n_m_s[..m].copy_from_slice(&self.momentum[..m]);
         tel.feedforward_b_nm = [feedforward_b.x, feedforward_b.y, feedforward_b.z];
         tel.feedback_b_nm = [feedback.x, feedback.y, feedback.z];
-        tel.worst = self.monitor.worst();
+        tel.worst = p.monitor().worst();
     }
 
     /// Opens, extends or closes clip episodes from this step's flags.
     fn record_clips(&mut self, t: f64, dt: f64) {
-        for k in 0..self.flags.len() {
-            let clipped = (self.commanded[k] - self.applied[k]).abs();
-            for (li, limit) in WheelLimit::ALL.iter().enumerate() {
-                let acted = self.flags[k].contains(limit.flag());
+        let p = &self.pipeline;
+        for k in 0..p.cluster().len() {
+            let clipped = (p.commanded()[k] - p.applied()[k]).abs();
+            for (li, limit) in LimitKind::APPLIED.iter().enumerate() {
+                let acted = p.flags()[k].has(*limit);
                 match (acted, self.open[k][li]) {
                     (true, Some(i)) => {
                         let e = &mut self.episodes[i];
