@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Parser;
 use edm_disturbance::{RunOptions, ServiceConfig, run};
 
@@ -26,9 +25,8 @@ struct Args {
     /// Service settings (TOML; see configs/disturbance/default.toml, the built-in default).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Namespace of the pipeline's topics (edm/<prefix>/…).
-    #[arg(long, default_value = "default")]
-    prefix: String,
+    #[command(flatten)]
+    pipeline: edm_service::PipelineArgs,
     /// Override the loop rate (Hz) of the config.
     #[arg(long)]
     rate: Option<f64>,
@@ -43,8 +41,6 @@ struct Args {
     /// (or root); refused with busy-poll.
     #[arg(long)]
     rt_priority: Option<i32>,
-    #[command(flatten)]
-    ipc: edm_process::IpcDomainArgs,
     /// Write run statistics (cycles, slips, execution-time percentiles, resident memory) as
     /// JSON here at exit.
     #[arg(long)]
@@ -57,10 +53,7 @@ fn main() -> ExitCode {
 }
 
 fn run_service(args: Args) -> anyhow::Result<()> {
-    let loaded = edm_model::builtin::resolve(&args.model).context("loading the model")?;
-    for w in &loaded.warnings {
-        tracing::warn!("{w}");
-    }
+    let model = edm_service::load_model(&args.model)?;
     let text = match &args.config {
         Some(path) => {
             let mut config = ServiceConfig::load(path)?;
@@ -74,25 +67,19 @@ fn run_service(args: Args) -> anyhow::Result<()> {
         }
     };
     let config = text;
-    let settings = args.ipc.settings()?;
+    let settings = args.pipeline.settings()?;
     tracing::info!("{}", config.summary());
     tracing::info!(
-        "model {} ({} joints), prefix {}, iceoryx2 {:?} prefix {} root {}",
-        loaded.model.name(),
-        loaded.model.dof(),
-        args.prefix,
-        settings.source(),
-        settings.prefix(),
-        settings.root_path().display()
+        "model {} ({} joints), {}",
+        model.name(),
+        model.dof(),
+        args.pipeline.describe(&settings)
     );
     let options = RunOptions {
-        prefix: args.prefix.clone(),
+        prefix: args.pipeline.prefix.clone(),
         stats_json: args.stats_json.clone(),
     };
-    let summary = run(loaded.model, &config, &settings, &options);
-    // The node is gone; the last process of a domain also removes iceoryx2's node counter.
-    edm_process::release_domain(&settings);
-    let summary = summary?;
+    let summary = run(model, &config, &settings, &options)?;
     tracing::info!(
         "stopped after {} cycles ({} slips), execution time p50 {} ns p99 {} ns max {} ns",
         summary.cycles,

@@ -5,24 +5,23 @@
 //! publish the report, the wheel command and any saturation warnings. Every
 //! `housekeeping_interval` (not every cycle): drain the command stream's wake-ups (dead or
 //! new commanders), answer model-info queries, publish queued events and, at its rate,
-//! health. A helper thread removes dead iceoryx2 nodes' resources and samples the resident
-//! memory; it shares only atomics with the loop.
+//! health. The shell's janitor thread ([`edm_service::Shell`]) removes dead iceoryx2 nodes'
+//! resources and samples the resident memory; it shares only atomics with the loop.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    CallbackProgression, DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError,
-    PeriodicTimer, PublishError, RpcServeError, RpcServer, StreamPublisher, StreamReceiveError,
-    StreamSubscriber, TimerError, new_waitset, now_ns, shutdown_requested, shutdown_waker,
+    CallbackProgression, IpcSettings, PeriodicTimer, PublishError, RpcServeError, RpcServer,
+    StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError, now_ns, shutdown_requested,
 };
 use edm_model::Model;
 use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
     SaturationWarning, Severity, WheelCommand, WheelTelemetry,
 };
+use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 
 use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
 use crate::cycle::{CycleError, DisturbanceCycle};
@@ -32,39 +31,27 @@ use edm_msgs::Occurrence;
 /// What went wrong while running (each error once, with what it concerns).
 #[derive(Debug, thiserror::Error)]
 pub enum ServiceError {
-    #[error("creating the iceoryx2 node: {0}")]
-    Node(#[from] NodeError),
     #[error(transparent)]
-    Bus(#[from] BusError),
+    Shell(#[from] ShellError),
     #[error(transparent)]
     Cycle(#[from] CycleError),
-    #[error("the loop timer: {0}")]
+    #[error("the loop timer")]
     Timer(#[from] TimerError),
-    #[error("receiving: {0}")]
+    #[error("receiving")]
     Receive(#[from] StreamReceiveError),
-    #[error("publishing: {0}")]
+    #[error("publishing")]
     Publish(#[from] PublishError),
-    #[error("answering a model-info query: {0}")]
+    #[error("answering a model-info query")]
     Serve(#[from] RpcServeError),
-    #[error("the WaitSet: {0}")]
-    WaitSet(String),
-    #[error("starting the dead-node cleanup thread: {0}")]
-    Janitor(std::io::Error),
-    #[error("making the loop real-time: {0}")]
+    #[error("making the loop real-time")]
     Realtime(#[from] edm_ipc::RealtimeError),
     #[error(
         "busy-poll mode at a real-time priority would starve its core: use timer or on-command \
          mode with loop.realtime_priority"
     )]
     BusyPollRealtime,
-    #[error("statistics: {0}")]
-    Stats(String),
-    #[error("writing {path}: {source}")]
-    StatsFile {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("creating the statistics histograms")]
+    Stats(#[source] hdrhistogram::CreationError),
 }
 
 /// Options of one run.
@@ -105,11 +92,12 @@ impl Ports {
 /// Housekeeping state of the loop.
 struct Loop<'a> {
     config: &'a ServiceConfig,
+    shell: &'a mut Shell,
+    /// The command stream (also attached to the on-command loop's WaitSet).
+    commands: &'a StreamSubscriber<JointCommand>,
     ports: Ports,
     cycle: DisturbanceCycle,
     stats: RunStats,
-    janitor: DeadNodeJanitor,
-    dead_nodes_seen: u64,
     peers_connected: usize,
     next_housekeeping_ns: u64,
     next_health_ns: u64,
@@ -163,16 +151,14 @@ impl Loop<'_> {
         }
         self.next_housekeeping_ns = now + self.config.loop_settings.housekeeping_interval_ns;
         let wake = commands.drain_wakeups()?;
-        let cleaned = self.janitor.removed();
-        if wake.publishers_dead > 0 || cleaned > self.dead_nodes_seen {
-            let dead = wake.publishers_dead.max(cleaned - self.dead_nodes_seen);
+        let dead = self.shell.peers_died(wake.publishers_dead);
+        if dead > 0 {
             self.cycle.push_event(
                 now,
                 Occurrence::new(EventCode::PeerDied, Severity::Warning).value(dead as f64),
             );
             self.cycle.reset_command_sequence();
         }
-        self.dead_nodes_seen = cleaned;
         let connected = commands.publisher_count();
         let newly = connected.saturating_sub(self.peers_connected);
         if connected < self.peers_connected {
@@ -194,6 +180,25 @@ impl Loop<'_> {
     }
 }
 
+impl ServiceLoop for Loop<'_> {
+    type Error = ServiceError;
+
+    fn shell(&mut self) -> &mut Shell {
+        self.shell
+    }
+
+    fn push_event(&mut self, now_ns: u64, occurrence: Occurrence) {
+        self.cycle.push_event(now_ns, occurrence);
+    }
+
+    /// The last events and health, whatever their schedule.
+    fn flush(&mut self, now_ns: u64) -> Result<(), ServiceError> {
+        self.next_housekeeping_ns = 0;
+        self.next_health_ns = 0;
+        self.housekeeping(self.commands, now_ns).map(|_| ())
+    }
+}
+
 /// Runs the service until SIGINT/SIGTERM. Returns the run statistics.
 pub fn run(
     model: Model,
@@ -201,31 +206,14 @@ pub fn run(
     settings: &IpcSettings,
     options: &RunOptions,
 ) -> Result<StatsSummary, ServiceError> {
-    let node = IpcNode::create("edm-disturbance", settings)?;
-    let bus = Bus::new(&node, &options.prefix)?;
-    let ports = Ports::open(&bus)?;
-    let commands: StreamSubscriber<JointCommand> = bus.subscriber()?;
+    let mut shell = Shell::join("edm-disturbance", settings, &options.prefix)?;
+    let (ports, commands) = shell.open(|bus| Ok((Ports::open(bus)?, bus.subscriber()?)))?;
     let start = now_ns();
-    let mut cycle = DisturbanceCycle::new(model, config, start)?;
-    let startup_dead = node.startup_cleanup().removed.len();
-    if startup_dead > 0 {
-        tracing::info!("removed the resources of {startup_dead} dead iceoryx2 node(s) at start-up");
-        cycle.push_event(
-            start,
-            Occurrence::new(EventCode::DeadNodeCleaned, Severity::Info).value(startup_dead as f64),
-        );
-    }
-    cycle.push_event(
-        start,
-        Occurrence::new(EventCode::ServiceStarted, Severity::Info)
-            .value(config.loop_settings.period_ns as f64),
-    );
-
+    let cycle = DisturbanceCycle::new(model, config, start)?;
     let rss = Arc::new(Mutex::new(RssSummary::default()));
-    let janitor = spawn_janitor(
-        settings,
+    shell.start_janitor(
         config.loop_settings.dead_node_cleanup_interval_ns,
-        rss.clone(),
+        sample_rss(rss.clone()),
     )?;
 
     // The loop thread only (the janitor above keeps the ordinary scheduler).
@@ -247,15 +235,16 @@ pub fn run(
 
     let mut state = Loop {
         config,
+        shell: &mut shell,
+        commands: &commands,
         ports,
         cycle,
-        stats: RunStats::new().map_err(|e| ServiceError::Stats(e.to_string()))?,
-        janitor,
-        dead_nodes_seen: 0,
+        stats: RunStats::new().map_err(ServiceError::Stats)?,
         peers_connected: 0,
         next_housekeeping_ns: 0,
         next_health_ns: 0,
     };
+    edm_service::announce_start(&mut state, start, config.loop_settings.period_ns as f64);
     state.housekeeping(&commands, start)?;
     tracing::info!(prefix = %options.prefix, "edm-disturbance running ({} joints)", state.cycle.model().dof());
 
@@ -267,19 +256,7 @@ pub fn run(
         LoopMode::OnCommand => on_command(&mut state, &commands),
         LoopMode::BusyPoll => busy_poll(&mut state, &commands),
     };
-
-    let end = now_ns();
-    state.cycle.push_event(
-        end,
-        Occurrence::new(EventCode::ShuttingDown, Severity::Info),
-    );
-    // Flush the last events and health, even after a loop error.
-    state.next_housekeeping_ns = 0;
-    state.next_health_ns = 0;
-    let flushed = state.housekeeping(&commands, end).map(|_| ());
-    state.janitor.stop();
-    result?;
-    flushed?;
+    let end = edm_service::shut_down(&mut state, result)?;
     let health = *state.cycle.health(end);
     let rss = rss.lock().map(|r| *r).unwrap_or_default();
     let summary = state.stats.summary(
@@ -289,43 +266,21 @@ pub fn run(
         health.rejected(),
         rss,
     );
-    if let Some(path) = &options.stats_json {
-        let text = serde_json::to_string_pretty(&summary)
-            .map_err(|e| ServiceError::Stats(e.to_string()))?;
-        std::fs::write(path, text).map_err(|source| ServiceError::StatsFile {
-            path: path.display().to_string(),
-            source,
-        })?;
-    }
+    edm_service::write_stats_json(options.stats_json.as_deref(), &summary)?;
     Ok(summary)
 }
 
-/// The janitor thread: dead-node cleanup (logged) and a resident-memory sample a second.
-fn spawn_janitor(
-    settings: &IpcSettings,
-    interval_ns: u64,
-    rss: Arc<Mutex<RssSummary>>,
-) -> Result<DeadNodeJanitor, ServiceError> {
+/// The janitor's tick: a resident-memory sample a second.
+fn sample_rss(rss: Arc<Mutex<RssSummary>>) -> impl FnMut(u64) + Send + 'static {
     let mut next_rss = 0u64;
-    DeadNodeJanitor::spawn(
-        settings.clone(),
-        Duration::from_nanos(interval_ns),
-        move |event| match event {
-            JanitorEvent::Removed(n) => {
-                tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
+    move |now_ns| {
+        if now_ns >= next_rss {
+            next_rss = now_ns + 1_000_000_000;
+            if let (Some(kib), Ok(mut r)) = (resident_kib(), rss.lock()) {
+                r.record(kib);
             }
-            JanitorEvent::CleanupFailed(e) => tracing::debug!("dead-node cleanup: {e}"),
-            JanitorEvent::Tick { now_ns } => {
-                if now_ns >= next_rss {
-                    next_rss = now_ns + 1_000_000_000;
-                    if let (Some(kib), Ok(mut r)) = (resident_kib(), rss.lock()) {
-                        r.record(kib);
-                    }
-                }
-            }
-        },
-    )
-    .map_err(ServiceError::Janitor)
+        }
+    }
 }
 
 /// Wake lateness bookkeeping for the timer modes.
@@ -370,17 +325,12 @@ fn timer_waitset(
 ) -> Result<(), ServiceError> {
     let timer = PeriodicTimer::new(state.config.loop_settings.period_ns)?;
     let mut grid = Grid::new(&timer);
-    let waitset = new_waitset().map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let tick = waitset
-        .attach_notification(&timer)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let waker = shutdown_waker().map_err(|e| ServiceError::WaitSet(e.to_string()))?;
-    let _stop = waitset
-        .attach_notification(waker)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let waitset = LoopWaitSet::new()?;
+    let tick = waitset.attach(&timer)?;
+    let _stop = waitset.attach_shutdown()?;
     let mut failure = None;
     while !shutdown_requested() && failure.is_none() {
-        let waited = waitset.wait_and_process_once(|id| {
+        let waited = waitset.wait(|id| {
             if id.has_event_from(&tick) {
                 let outcome = timer
                     .read()
@@ -396,9 +346,7 @@ fn timer_waitset(
             }
             CallbackProgression::Continue
         });
-        if let Err(e) = waited {
-            return Err(ServiceError::WaitSet(format!("{e:?}")));
-        }
+        waited?;
     }
     failure.map_or(Ok(()), Err)
 }
@@ -427,22 +375,15 @@ fn on_command(
     commands_in: &StreamSubscriber<JointCommand>,
 ) -> Result<(), ServiceError> {
     let housekeeping = PeriodicTimer::new(state.config.loop_settings.housekeeping_interval_ns)?;
-    let waitset = new_waitset().map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let commands = waitset
-        .attach_notification(commands_in)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let tick = waitset
-        .attach_notification(&housekeeping)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let waker = shutdown_waker().map_err(|e| ServiceError::WaitSet(e.to_string()))?;
-    let _stop = waitset
-        .attach_notification(waker)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let waitset = LoopWaitSet::new()?;
+    let commands = waitset.attach(commands_in)?;
+    let tick = waitset.attach(&housekeeping)?;
+    let _stop = waitset.attach_shutdown()?;
     let mut failure = None;
     let mut last_step = now_ns();
     let stale_ns = state.config.loop_settings.stale_timeout_ns;
     while !shutdown_requested() && failure.is_none() {
-        let waited = waitset.wait_and_process_once(|id| {
+        let waited = waitset.wait(|id| {
             let mut outcome = Ok(());
             if id.has_event_from(&commands) {
                 outcome = commands_in
@@ -479,9 +420,7 @@ fn on_command(
                 }
             }
         });
-        if let Err(e) = waited {
-            return Err(ServiceError::WaitSet(format!("{e:?}")));
-        }
+        waited?;
     }
     failure.map_or(Ok(()), Err)
 }

@@ -2,7 +2,6 @@
 
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Parser;
 use edm_planner::{RunOptions, run};
 
@@ -21,14 +20,11 @@ struct Args {
     /// Model: a .toml or .urdf file, or a built-in name (see `edm model list`).
     #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
     model: String,
-    /// Namespace of the pipeline's topics (edm/<prefix>/…).
-    #[arg(long, default_value = "default")]
-    prefix: String,
+    #[command(flatten)]
+    pipeline: edm_service::PipelineArgs,
     /// Stream and sample rate when a request gives none (Hz).
     #[arg(long, default_value_t = edm_planner::runner::DEFAULT_RATE_HZ)]
     rate: f64,
-    #[command(flatten)]
-    ipc: edm_process::IpcDomainArgs,
 }
 
 fn main() -> ExitCode {
@@ -44,28 +40,19 @@ fn run_service(args: Args) -> anyhow::Result<()> {
         "--rate {}: must be in [1, 10000] Hz",
         args.rate
     );
-    let loaded = edm_model::builtin::resolve(&args.model).context("loading the model")?;
-    for w in &loaded.warnings {
-        tracing::warn!("{w}");
-    }
-    let settings = args.ipc.settings()?;
+    let model = edm_service::load_model(&args.model)?;
+    let settings = args.pipeline.settings()?;
     tracing::info!(
-        "model {} ({} joints), prefix {}, iceoryx2 {:?} prefix {} root {}",
-        loaded.model.name(),
-        loaded.model.dof(),
-        args.prefix,
-        settings.source(),
-        settings.prefix(),
-        settings.root_path().display()
+        "model {} ({} joints), {}",
+        model.name(),
+        model.dof(),
+        args.pipeline.describe(&settings)
     );
     let options = RunOptions {
-        prefix: args.prefix.clone(),
+        prefix: args.pipeline.prefix.clone(),
         default_rate_hz: args.rate,
     };
-    let summary = run(loaded.model, &settings, &options);
-    // The node is gone; the last process of a domain also removes iceoryx2's node counter.
-    edm_process::release_domain(&settings);
-    let s = summary?;
+    let s = run(model, &settings, &options)?;
     tracing::info!(
         "stopped after {} requests ({} planned, {} failed), {} commands in {} streams ({} \
          stopped by newer requests), {} samples skipped",

@@ -1,21 +1,21 @@
 //! The process loop: the plan server, the joint-command publisher, the stream timer, shutdown.
 //!
-//! Idle, the loop sleeps in an iceoryx2 WaitSet on the plan server and the shutdown wake-up
-//! (1 s timeout for housekeeping: removing dead nodes' resources). While a trajectory is
+//! Idle, the loop sleeps in an iceoryx2 WaitSet on the plan server and the shutdown wake-up;
+//! the shell's janitor thread ([`edm_service::Shell`]) removes dead nodes' resources, also
+//! while a trajectory is streamed. While a trajectory is
 //! streamed, it sleeps on a `CLOCK_MONOTONIC` timerfd at the stream's period, publishes one
 //! [`JointCommand`] per tick (skipping samples only after missed ticks, to stay on the time
 //! grid) and answers requests between ticks; a new request stops the running stream first.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    CallbackProgression, IpcNode, IpcSettings, NodeError, PeriodicTimer, PublishError,
-    RpcServeError, StreamPublisher, TimerError, new_waitset, now_ns, shutdown_requested,
-    shutdown_waker,
+    CallbackProgression, IpcSettings, PeriodicTimer, PublishError, RpcServeError, StreamPublisher,
+    TimerError, now_ns, shutdown_requested,
 };
 use edm_model::Model;
 use edm_msgs::{JointCommand, PlanRequest, PlanResponse};
+use edm_service::{LoopWaitSet, Shell, ShellError};
 
 use crate::planning::{PlanFailure, Planner};
 use crate::request::PlanSpec;
@@ -25,21 +25,20 @@ use crate::stream::TrajectoryStream;
 /// Default stream and sample rate (Hz).
 pub const DEFAULT_RATE_HZ: f64 = 1000.0;
 
+/// The janitor's dead-node cleanup period (ns).
+pub const DEAD_NODE_CLEANUP_NS: u64 = 1_000_000_000;
+
 /// What went wrong while running.
 #[derive(Debug, thiserror::Error)]
 pub enum ServiceError {
-    #[error("creating the iceoryx2 node: {0}")]
-    Node(#[from] NodeError),
     #[error(transparent)]
-    Bus(#[from] BusError),
-    #[error("the stream timer: {0}")]
+    Shell(#[from] ShellError),
+    #[error("the stream timer")]
     Timer(#[from] TimerError),
-    #[error("publishing a joint command: {0}")]
+    #[error("publishing a joint command")]
     Publish(#[from] PublishError),
-    #[error("answering a plan request: {0}")]
+    #[error("answering a plan request")]
     Serve(#[from] RpcServeError),
-    #[error("the WaitSet: {0}")]
-    WaitSet(String),
 }
 
 /// Options of one run.
@@ -54,7 +53,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
-            prefix: "default".into(),
+            prefix: edm_service::DEFAULT_PREFIX.into(),
             default_rate_hz: DEFAULT_RATE_HZ,
         }
     }
@@ -143,9 +142,7 @@ pub fn run(
     options: &RunOptions,
 ) -> Result<RunSummary, ServiceError> {
     match serve_until_shutdown(model, settings, options) {
-        Err(e @ (ServiceError::Node(_) | ServiceError::Bus(_) | ServiceError::WaitSet(_)))
-            if shutdown_requested() =>
-        {
+        Err(e @ ServiceError::Shell(_)) if shutdown_requested() => {
             tracing::info!("shutdown requested during start-up ({e})");
             Ok(RunSummary::default())
         }
@@ -158,23 +155,16 @@ fn serve_until_shutdown(
     settings: &IpcSettings,
     options: &RunOptions,
 ) -> Result<RunSummary, ServiceError> {
-    let node = IpcNode::create("edm-planner", settings)?;
-    let removed = node.startup_cleanup().removed.len();
-    if removed > 0 {
-        tracing::info!("removed the resources of {removed} dead iceoryx2 node(s) at start-up");
-    }
-    let bus = Bus::new(&node, &options.prefix)?;
+    let mut shell = Shell::join("edm-planner", settings, &options.prefix)?;
     // The publisher first: once clients see the server, every port exists.
-    let commands: StreamPublisher<JointCommand> = bus.publisher()?;
-    let server = bus.plan_server()?;
-    let waitset = new_waitset().map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let request_guard = waitset
-        .attach_notification(&server)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
-    let waker = shutdown_waker().map_err(|e| ServiceError::WaitSet(e.to_string()))?;
-    let _stop = waitset
-        .attach_notification(waker)
-        .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+    let (commands, server) = shell.open(|bus| {
+        let commands: StreamPublisher<JointCommand> = bus.publisher()?;
+        Ok((commands, bus.plan_server()?))
+    })?;
+    shell.start_janitor(DEAD_NODE_CLEANUP_NS, |_| {})?;
+    let waitset = LoopWaitSet::new()?;
+    let request_guard = waitset.attach(&server)?;
+    let _stop = waitset.attach_shutdown()?;
     tracing::info!(
         prefix = %options.prefix,
         "edm-planner running ({} joints, default rate {} Hz)",
@@ -190,7 +180,6 @@ fn serve_until_shutdown(
         summary: RunSummary::default(),
     };
     let mut timer: Option<PeriodicTimer> = None;
-    let mut next_cleanup = now_ns();
     while !shutdown_requested() {
         if let (Some(t), Some(stream)) = (&timer, &mut state.stream) {
             let ticks = match t.wait() {
@@ -213,29 +202,12 @@ fn serve_until_shutdown(
             server.serve(|req| state.handle(req))?;
         } else {
             let mut asked = false;
-            waitset
-                .wait_and_process_once_with_timeout(
-                    |id| {
-                        asked |= id.has_event_from(&request_guard);
-                        CallbackProgression::Continue
-                    },
-                    Duration::from_secs(1),
-                )
-                .map_err(|e| ServiceError::WaitSet(format!("{e:?}")))?;
+            waitset.wait(|id| {
+                asked |= id.has_event_from(&request_guard);
+                CallbackProgression::Continue
+            })?;
             if asked {
                 server.serve(|req| state.handle(req))?;
-            }
-            let now = now_ns();
-            if now >= next_cleanup {
-                next_cleanup = now + 1_000_000_000;
-                match edm_ipc::cleanup_dead_nodes(settings) {
-                    Ok(r) if !r.removed.is_empty() => tracing::warn!(
-                        "removed the resources of {} dead iceoryx2 node(s)",
-                        r.removed.len()
-                    ),
-                    Ok(_) => {}
-                    Err(e) => tracing::debug!("dead-node cleanup: {e}"),
-                }
             }
         }
         // A stream planned while serving starts now, after its response went out: the first

@@ -29,9 +29,8 @@ struct Args {
     /// Simulator settings (TOML laid over configs/sim/default.toml, the built-in default).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Namespace of the pipeline's topics (`edm/<prefix>/…`).
-    #[arg(long, default_value = "default")]
-    prefix: String,
+    #[command(flatten)]
+    pipeline: edm_service::PipelineArgs,
     /// realtime: paced by the wall clock; lockstep: one step per joint command.
     #[arg(long, value_enum, default_value_t = ModeArg::Realtime)]
     mode: ModeArg,
@@ -73,8 +72,6 @@ struct Args {
     /// Real time: start stepping at the first joint command, or now (arm at q = 0).
     #[arg(long, value_enum, default_value_t = StartArg::OnCommand)]
     start: StartArg,
-    #[command(flatten)]
-    ipc: edm_process::IpcDomainArgs,
     /// Write the run summary (counters, step time, lag and wait percentiles) as JSON here at
     /// exit.
     #[arg(long)]
@@ -195,14 +192,11 @@ fn feedforward_name(c: &SimConfig) -> &'static str {
 }
 
 fn run_process(args: Args) -> anyhow::Result<()> {
-    let loaded = edm_model::builtin::resolve(&args.model).context("loading the model")?;
-    for w in &loaded.warnings {
-        tracing::warn!("{w}");
-    }
+    let model = edm_service::load_model(&args.model)?;
     let config = sim_config(&args).context("the simulator config")?;
-    let settings = args.ipc.settings()?;
+    let settings = args.pipeline.settings()?;
     let options = RunOptions {
-        prefix: args.prefix.clone(),
+        prefix: args.pipeline.prefix.clone(),
         mode: match args.mode {
             ModeArg::Realtime => Mode::Realtime,
             ModeArg::Lockstep => Mode::Lockstep,
@@ -254,8 +248,8 @@ fn run_process(args: Args) -> anyhow::Result<()> {
     tracing::info!(
         "edm-sim: {pacing}; model {} ({} joints); control {}, arm {}, feedforward {}, attitude \
          feedback {}; wheels {wheels}; step {} s × {} RK4 substeps; config {}",
-        loaded.model.name(),
-        loaded.model.dof(),
+        model.name(),
+        model.dof(),
         config.control.mode.name(),
         config.arm.mode.name(),
         feedforward_name(&config),
@@ -270,17 +264,8 @@ fn run_process(args: Args) -> anyhow::Result<()> {
             .as_ref()
             .map_or("built-in default".into(), |p| p.display().to_string()),
     );
-    tracing::info!(
-        "prefix {}, iceoryx2 {:?} prefix {} root {}",
-        args.prefix,
-        settings.source(),
-        settings.prefix(),
-        settings.root_path().display()
-    );
-    let summary = run(loaded.model, &config, &settings, &options);
-    // The node is gone; the last process of a domain also removes iceoryx2's node counter.
-    edm_process::release_domain(&settings);
-    let s = summary?;
+    tracing::info!("{}", args.pipeline.describe(&settings));
+    let s = run(model, &config, &settings, &options)?;
     let c = &s.counters;
     tracing::info!(
         "stopped after {} steps (t = {:.3} s, real-time factor {:.3}); commands {} accepted, {} \

@@ -4,8 +4,9 @@
 //! them to the [`SimCore`], step, publish the wheel telemetry and then the state (telemetry
 //! first, so a commander that reacts to the state finds the telemetry already at the
 //! service). Every `housekeeping_interval` instead: drain the command stream's wake-ups (new
-//! or dead commanders), publish queued events, hand late subscribers the last state. A
-//! helper thread removes dead iceoryx2 nodes' resources; it shares one atomic with the loop.
+//! or dead commanders), publish queued events, hand late subscribers the last state. The
+//! shell's janitor thread ([`edm_service::Shell`]) removes dead iceoryx2 nodes' resources; it
+//! shares one atomic with the loop.
 //!
 //! Nothing in this loop allocates per step except iceoryx2 0.10's publish (48 B per loan,
 //! notes/ipc.md). Lockstep waits in `ppoll` ([`crate::wait`]), not in an iceoryx2 WaitSet
@@ -13,16 +14,14 @@
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::time::Duration;
 
-use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError, PeriodicTimer, PublishError,
-    ShutdownError, StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError, now_ns,
-    shutdown_requested, shutdown_waker,
+    IpcSettings, PeriodicTimer, PublishError, ShutdownError, StreamPublisher, StreamReceiveError,
+    StreamSubscriber, TimerError, now_ns, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{Event, EventCode, JointCommand, Severity, SimState, WheelCommand, WheelTelemetry};
+use edm_service::{ServiceLoop, Shell, ShellError};
 use edm_simulation::{SimConfig, SimError};
 use serde::Serialize;
 
@@ -104,7 +103,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
-            prefix: "default".into(),
+            prefix: edm_service::DEFAULT_PREFIX.into(),
             mode: Mode::Realtime,
             core: CoreOptions::default(),
             wheel_timeout_ns: 200_000_000,
@@ -114,7 +113,7 @@ impl Default for RunOptions {
             start: StartPolicy::OnCommand,
             max_extrapolation_s: 0.05,
             housekeeping_interval_ns: 10_000_000,
-            dead_node_cleanup_interval_ns: 500_000_000,
+            dead_node_cleanup_interval_ns: edm_service::DEFAULT_DEAD_NODE_CLEANUP_NS,
             stats_json: None,
         }
     }
@@ -125,39 +124,29 @@ impl Default for RunOptions {
 pub enum RunError {
     #[error("run options: {0}")]
     Options(String),
-    #[error("creating the iceoryx2 node: {0}")]
-    Node(#[from] NodeError),
-    #[error("starting the dead-node cleanup thread: {0}")]
-    Janitor(std::io::Error),
     #[error(transparent)]
-    Bus(#[from] BusError),
-    #[error("building the simulator: {0}")]
+    Shell(#[from] ShellError),
+    #[error("building the simulator")]
     Core(#[from] CoreError),
-    #[error("simulator step {step} (t = {time_s} s) failed: {source}")]
+    #[error("simulator step {step} (t = {time_s} s) failed")]
     Step {
         step: u64,
         time_s: f64,
         #[source]
         source: SimError,
     },
-    #[error("the loop timer: {0}")]
+    #[error("the loop timer")]
     Timer(#[from] TimerError),
-    #[error("waiting: {0}")]
+    #[error("waiting")]
     Wait(#[from] WaitError),
-    #[error("the shutdown wake-up: {0}")]
+    #[error("the shutdown wake-up")]
     Shutdown(#[from] ShutdownError),
-    #[error("receiving: {0}")]
+    #[error("receiving")]
     Receive(#[from] StreamReceiveError),
-    #[error("publishing: {0}")]
+    #[error("publishing")]
     Publish(#[from] PublishError),
-    #[error("statistics: {0}")]
-    Stats(String),
-    #[error("writing {path}: {source}")]
-    StatsFile {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("creating the statistics histograms")]
+    Stats(#[source] hdrhistogram::CreationError),
 }
 
 impl RunOptions {
@@ -199,11 +188,10 @@ struct Ports {
 
 struct Loop<'a> {
     options: &'a RunOptions,
+    shell: &'a mut Shell,
     ports: Ports,
     core: SimCore,
     stats: RunStats,
-    janitor: DeadNodeJanitor,
-    dead_nodes_seen: u64,
     joint_publishers: usize,
     next_housekeeping_ns: u64,
     /// Wall-clock time of simulated t = 0 (ns).
@@ -256,18 +244,14 @@ impl Loop<'_> {
         self.next_housekeeping_ns = now + self.options.housekeeping_interval_ns;
         self.ports.joint.drain_wakeups()?;
         let wake = self.ports.joint.take_wakeups();
-        let cleaned = self.janitor.removed();
-        if wake.publishers_dead > 0 || cleaned > self.dead_nodes_seen {
-            let dead = wake
-                .publishers_dead
-                .max(cleaned.saturating_sub(self.dead_nodes_seen));
+        let dead = self.shell.peers_died(wake.publishers_dead);
+        if dead > 0 {
             self.core.push_event(
                 now,
                 Occurrence::new(EventCode::PeerDied, Severity::Warning).value(dead as f64),
             );
             self.core.reset_sequence();
         }
-        self.dead_nodes_seen = cleaned;
         let connected = self.ports.joint.publisher_count();
         if connected < self.joint_publishers {
             // A commander left: the next one may start its sequence again.
@@ -329,6 +313,22 @@ fn log_event(e: &Event) {
     }
 }
 
+impl ServiceLoop for Loop<'_> {
+    type Error = RunError;
+
+    fn shell(&mut self) -> &mut Shell {
+        self.shell
+    }
+
+    fn push_event(&mut self, now_ns: u64, occurrence: Occurrence) {
+        self.core.push_event(now_ns, occurrence);
+    }
+
+    fn flush(&mut self, now_ns: u64) -> Result<(), RunError> {
+        self.housekeeping(now_ns, true)
+    }
+}
+
 /// Runs the simulator process until SIGINT/SIGTERM (or a failed step). Returns the run
 /// summary (also written to `options.stats_json`).
 pub fn run(
@@ -339,60 +339,37 @@ pub fn run(
 ) -> Result<RunSummary, RunError> {
     options.validate(sim_config.integrator.step_s)?;
     let core = SimCore::new(model, sim_config, options.core)?;
-    let node = IpcNode::create("edm-sim", settings)?;
-    let bus = Bus::new(&node, &options.prefix)?;
-    let ports = Ports {
-        joint: bus.subscriber()?,
-        wheel: if core.uses_wheel_commands() {
-            Some(bus.subscriber()?)
-        } else {
-            None
-        },
-        state: bus.publisher()?,
-        telemetry: if core.wheel_count() > 0 {
-            Some(bus.publisher()?)
-        } else {
-            None
-        },
-        events: bus.publisher()?,
-    };
-    let janitor = DeadNodeJanitor::spawn(
-        settings.clone(),
-        Duration::from_nanos(options.dead_node_cleanup_interval_ns),
-        |event| match event {
-            JanitorEvent::Removed(n) => {
-                tracing::warn!(node = %n.name, pid = ?n.pid, "a peer died; its iceoryx2 resources were removed");
-            }
-            JanitorEvent::CleanupFailed(e) => tracing::debug!("dead-node cleanup: {e}"),
-            JanitorEvent::Tick { .. } => {}
-        },
-    )
-    .map_err(RunError::Janitor)?;
+    let mut shell = Shell::join("edm-sim", settings, &options.prefix)?;
+    let ports = shell.open(|bus| {
+        Ok(Ports {
+            joint: bus.subscriber()?,
+            wheel: if core.uses_wheel_commands() {
+                Some(bus.subscriber()?)
+            } else {
+                None
+            },
+            state: bus.publisher()?,
+            telemetry: if core.wheel_count() > 0 {
+                Some(bus.publisher()?)
+            } else {
+                None
+            },
+            events: bus.publisher()?,
+        })
+    })?;
+    shell.start_janitor(options.dead_node_cleanup_interval_ns, |_| {})?;
     let mut state = Loop {
         options,
+        shell: &mut shell,
         ports,
         core,
-        stats: RunStats::new().map_err(|e| RunError::Stats(e.to_string()))?,
-        janitor,
-        dead_nodes_seen: 0,
+        stats: RunStats::new().map_err(RunError::Stats)?,
         joint_publishers: 0,
         next_housekeeping_ns: 0,
         origin_ns: None,
     };
     let start = now_ns();
-    let startup_dead = node.startup_cleanup().removed.len();
-    if startup_dead > 0 {
-        tracing::info!("removed the resources of {startup_dead} dead iceoryx2 node(s) at start-up");
-        state.core.push_event(
-            start,
-            Occurrence::new(EventCode::DeadNodeCleaned, Severity::Info).value(startup_dead as f64),
-        );
-    }
-    state.core.push_event(
-        start,
-        Occurrence::new(EventCode::ServiceStarted, Severity::Info)
-            .value(sim_config.integrator.step_s * 1e9),
-    );
+    edm_service::announce_start(&mut state, start, sim_config.integrator.step_s * 1e9);
     // The initial state: a commander can see the simulator is up before it sends anything.
     let result = state
         .publish_outputs(0)
@@ -407,15 +384,7 @@ pub fn run(
     if let Err(e) = &result {
         state.report_failure(e);
     }
-    let end = now_ns();
-    state.core.push_event(
-        end,
-        Occurrence::new(EventCode::ShuttingDown, Severity::Info),
-    );
-    let flushed = state.housekeeping(end, true);
-    state.janitor.stop();
-    result?;
-    flushed?;
+    let end = edm_service::shut_down(&mut state, result)?;
 
     let sim = state.core.simulator();
     let origin = state.origin_ns.unwrap_or(end);
@@ -429,14 +398,7 @@ pub fn run(
         state.core.dropped_events(),
         sim.metrics(),
     );
-    if let Some(path) = &options.stats_json {
-        let text =
-            serde_json::to_string_pretty(&summary).map_err(|e| RunError::Stats(e.to_string()))?;
-        std::fs::write(path, text).map_err(|source| RunError::StatsFile {
-            path: path.display().to_string(),
-            source,
-        })?;
-    }
+    edm_service::write_stats_json(options.stats_json.as_deref(), &summary)?;
     Ok(summary)
 }
 
