@@ -95,13 +95,13 @@ message!(
 pub enum BusError {
     #[error(transparent)]
     Prefix(#[from] TopicsError),
-    #[error("opening {topic}: {source}")]
+    #[error("opening {topic}")]
     Stream {
         topic: String,
         #[source]
         source: StreamCreateError,
     },
-    #[error("opening {topic}: {source}")]
+    #[error("opening {topic}")]
     Rpc {
         topic: String,
         #[source]

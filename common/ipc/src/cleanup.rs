@@ -30,7 +30,7 @@ pub enum CleanupError {
     #[error("refusing to list or remove iceoryx2 files with an empty prefix")]
     EmptyPrefix,
     /// A directory could not be read or an entry not removed.
-    #[error("{action} {path}: {source}")]
+    #[error("{action} {path}")]
     Io {
         /// "reading" or "removing".
         action: &'static str,

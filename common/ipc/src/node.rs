@@ -1,6 +1,7 @@
 //! Nodes: creation with the explicit settings, dead-node cleanup, listing nodes.
 
 use core::time::Duration;
+use std::path::PathBuf;
 
 use iceoryx2::node::{
     NodeCleanupFailure, NodeCreationFailure, NodeListFailure, NodeState, NodeView,
@@ -21,16 +22,38 @@ pub enum NodeError {
         name: String,
     },
     /// iceoryx2 refused to create the node.
-    #[error("creating iceoryx2 node {name:?} failed: {source}")]
+    #[error(
+        "creating iceoryx2 node {name:?} under root path {} with file prefix {prefix:?} failed \
+         (check that the root path exists or can be created and is writable, and that /dev/shm \
+         is writable; --ipc-root / EDM_IPC_ROOT and --ipc-prefix / EDM_IPC_PREFIX choose them)",
+        root.display()
+    )]
     Create {
         /// The node name.
         name: String,
+        /// The domain's iceoryx2 file prefix.
+        prefix: String,
+        /// The domain's root path.
+        root: PathBuf,
         /// iceoryx2's reason.
         source: NodeCreationFailure,
     },
     /// The start-up scan for dead nodes failed.
-    #[error("scanning for dead nodes failed: {0}")]
-    List(#[from] NodeListError),
+    #[error(
+        "looking for dead iceoryx2 nodes under root path {} with file prefix {prefix:?} before \
+         creating node {name:?} (check that the root path is readable)",
+        root.display()
+    )]
+    List {
+        /// The node name.
+        name: String,
+        /// The domain's iceoryx2 file prefix.
+        prefix: String,
+        /// The domain's root path.
+        root: PathBuf,
+        /// Why the listing failed.
+        source: NodeListError,
+    },
     /// The SIGINT/SIGTERM handlers could not be installed.
     #[error(transparent)]
     Signals(#[from] ShutdownError),
@@ -38,7 +61,7 @@ pub enum NodeError {
 
 /// Why the nodes of an iceoryx2 domain could not be listed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("listing iceoryx2 nodes failed: {0}")]
+#[error("listing iceoryx2 nodes failed")]
 pub struct NodeListError(#[source] pub NodeListFailure);
 
 /// Whether a node's process is alive, as far as iceoryx2 can tell.
@@ -164,7 +187,12 @@ impl IpcNode {
         let node_name = NodeName::new(name).map_err(|_| NodeError::InvalidName {
             name: name.to_owned(),
         })?;
-        let startup_cleanup = cleanup_dead_nodes(settings)?;
+        let startup_cleanup = cleanup_dead_nodes(settings).map_err(|source| NodeError::List {
+            name: name.to_owned(),
+            prefix: settings.prefix().to_owned(),
+            root: settings.root_path().to_path_buf(),
+            source,
+        })?;
         let node = NodeBuilder::new()
             .name(&node_name)
             .config(settings.config())
@@ -172,6 +200,8 @@ impl IpcNode {
             .create::<Ipc>()
             .map_err(|source| NodeError::Create {
                 name: name.to_owned(),
+                prefix: settings.prefix().to_owned(),
+                root: settings.root_path().to_path_buf(),
                 source,
             })?;
         Ok(Self {

@@ -76,7 +76,7 @@ pub enum RpcCreateError {
         name: String,
     },
     /// The request-response service could not be opened or created.
-    #[error("RPC {name:?}: request-response service: {source}")]
+    #[error("RPC {name:?}: request-response service")]
     Service {
         /// The RPC name.
         name: String,
@@ -84,7 +84,7 @@ pub enum RpcCreateError {
         source: RequestResponseOpenOrCreateError,
     },
     /// The event service could not be opened or created.
-    #[error("RPC {name:?}: event service: {source}")]
+    #[error("RPC {name:?}: event service")]
     Event {
         /// The RPC name.
         name: String,
@@ -92,7 +92,7 @@ pub enum RpcCreateError {
         source: EventOpenOrCreateError,
     },
     /// The server port could not be created.
-    #[error("RPC {name:?}: server: {source}")]
+    #[error("RPC {name:?}: server")]
     Server {
         /// The RPC name.
         name: String,
@@ -100,7 +100,7 @@ pub enum RpcCreateError {
         source: ServerCreateError,
     },
     /// The client port could not be created.
-    #[error("RPC {name:?}: client: {source}")]
+    #[error("RPC {name:?}: client")]
     Client {
         /// The RPC name.
         name: String,
@@ -108,7 +108,7 @@ pub enum RpcCreateError {
         source: ClientCreateError,
     },
     /// The listener could not be created.
-    #[error("RPC {name:?}: listener: {source}")]
+    #[error("RPC {name:?}: listener")]
     Listener {
         /// The RPC name.
         name: String,
@@ -116,7 +116,7 @@ pub enum RpcCreateError {
         source: ListenerCreateError,
     },
     /// The notifier could not be created.
-    #[error("RPC {name:?}: notifier: {source}")]
+    #[error("RPC {name:?}: notifier")]
     Notifier {
         /// The RPC name.
         name: String,
@@ -129,13 +129,13 @@ pub enum RpcCreateError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum RpcServeError {
     /// Draining the wake-ups failed.
-    #[error("draining wake-ups failed: {0}")]
+    #[error("draining wake-ups failed")]
     Wake(#[source] ListenerWaitError),
     /// Taking a request failed.
-    #[error("receiving a request failed: {0}")]
+    #[error("receiving a request failed")]
     Receive(#[source] ReceiveError),
     /// Sending the response failed.
-    #[error("sending a response failed: {0}")]
+    #[error("sending a response failed")]
     Respond(#[source] SendError),
 }
 
@@ -143,19 +143,19 @@ pub enum RpcServeError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum RpcCallError {
     /// Loaning the request failed.
-    #[error("loaning a request failed: {0}")]
+    #[error("loaning a request failed")]
     Loan(#[source] LoanError),
     /// Sending the request failed.
-    #[error("sending the request failed: {0}")]
+    #[error("sending the request failed")]
     Send(#[source] RequestSendError),
     /// No server was connected when the request was sent.
     #[error("no RPC server is running")]
     NoServer,
     /// Taking the response failed.
-    #[error("receiving the response failed: {0}")]
+    #[error("receiving the response failed")]
     Receive(#[source] ReceiveError),
     /// Waiting for the response failed.
-    #[error("waiting for the response failed: {0}")]
+    #[error("waiting for the response failed")]
     Wait(#[source] ListenerWaitError),
     /// The server went away without answering.
     #[error("the RPC server disconnected without answering")]

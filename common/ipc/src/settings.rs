@@ -36,7 +36,7 @@ pub const MAX_ROOT_AND_PREFIX_LEN: usize = 60;
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The config file could not be read.
-    #[error("cannot read iceoryx2 config file {path}: {source}")]
+    #[error("cannot read iceoryx2 config file {path}")]
     Read {
         /// The file that was asked for.
         path: PathBuf,

@@ -131,7 +131,7 @@ pub enum StreamCreateError {
     },
     /// The publish-subscribe service could not be opened or created (often: another
     /// payload type, or settings that differ from the existing service).
-    #[error("stream {name:?}: publish-subscribe service: {source}")]
+    #[error("stream {name:?}: publish-subscribe service")]
     PubSub {
         /// The stream.
         name: String,
@@ -139,7 +139,7 @@ pub enum StreamCreateError {
         source: PublishSubscribeOpenOrCreateError,
     },
     /// The wake-up event service could not be opened or created.
-    #[error("stream {name:?}: event service: {source}")]
+    #[error("stream {name:?}: event service")]
     Event {
         /// The stream.
         name: String,
@@ -147,7 +147,7 @@ pub enum StreamCreateError {
         source: EventOpenOrCreateError,
     },
     /// The publisher port could not be created (e.g. too many publishers).
-    #[error("stream {name:?}: publisher: {source}")]
+    #[error("stream {name:?}: publisher")]
     Publisher {
         /// The stream.
         name: String,
@@ -155,7 +155,7 @@ pub enum StreamCreateError {
         source: PublisherCreateError,
     },
     /// The subscriber port could not be created (e.g. too many subscribers).
-    #[error("stream {name:?}: subscriber: {source}")]
+    #[error("stream {name:?}: subscriber")]
     Subscriber {
         /// The stream.
         name: String,
@@ -163,7 +163,7 @@ pub enum StreamCreateError {
         source: SubscriberCreateError,
     },
     /// The notifier port could not be created.
-    #[error("stream {name:?}: notifier: {source}")]
+    #[error("stream {name:?}: notifier")]
     Notifier {
         /// The stream.
         name: String,
@@ -171,7 +171,7 @@ pub enum StreamCreateError {
         source: NotifierCreateError,
     },
     /// The listener port could not be created.
-    #[error("stream {name:?}: listener: {source}")]
+    #[error("stream {name:?}: listener")]
     Listener {
         /// The stream.
         name: String,
@@ -184,13 +184,13 @@ pub enum StreamCreateError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum PublishError {
     /// No shared-memory sample could be loaned.
-    #[error("loan failed: {0}")]
+    #[error("loan failed")]
     Loan(#[source] LoanError),
     /// The sample could not be delivered.
-    #[error("send failed: {0}")]
+    #[error("send failed")]
     Send(#[source] SendError),
     /// The sample was delivered but the wake-up notification failed.
-    #[error("sample sent, wake-up failed: {0}")]
+    #[error("sample sent, wake-up failed")]
     Notify(#[source] NotifierNotifyError),
 }
 
@@ -198,10 +198,10 @@ pub enum PublishError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum StreamReceiveError {
     /// Taking a sample failed.
-    #[error("receive failed: {0}")]
+    #[error("receive failed")]
     Receive(#[source] ReceiveError),
     /// Draining the wake-up notifications failed.
-    #[error("draining wake-ups failed: {0}")]
+    #[error("draining wake-ups failed")]
     Wake(#[source] ListenerWaitError),
 }
 

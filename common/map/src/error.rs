@@ -5,7 +5,7 @@ use edm_dynamics::KernelError;
 /// Everything that can go wrong while computing, tracing, drawing or writing a map.
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
-    #[error("the dynamics kernel failed: {0}")]
+    #[error("the dynamics kernel failed")]
     Kernel(#[from] KernelError),
     #[error("a map spans 2 or 3 distinct joints, got {0:?}")]
     BadJointCount(Vec<usize>),
@@ -32,19 +32,19 @@ pub enum MapError {
     Plot(String),
     #[error("font registration failed: {0}")]
     Font(String),
-    #[error("I/O error on {path}: {source}")]
+    #[error("I/O error on {path}")]
     Io {
         path: String,
         #[source]
         source: std::io::Error,
     },
-    #[error("CSV error on {path}: {source}")]
+    #[error("CSV error on {path}")]
     Csv {
         path: String,
         #[source]
         source: csv::Error,
     },
-    #[error("JSON error on {path}: {source}")]
+    #[error("JSON error on {path}")]
     Json {
         path: String,
         #[source]

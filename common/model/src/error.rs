@@ -22,7 +22,7 @@ impl fmt::Display for Location {
 /// Errors from loading a model.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("{path}: cannot read the model file: {source}")]
+    #[error("{path}: cannot read the model file")]
     Io {
         path: String,
         #[source]

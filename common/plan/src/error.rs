@@ -6,9 +6,9 @@ use edm_map::MapError;
 /// Everything that can go wrong while planning.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
-    #[error("the dynamics kernel failed: {0}")]
+    #[error("the dynamics kernel failed")]
     Kernel(#[from] KernelError),
-    #[error("map: {0}")]
+    #[error("computing the disturbance map")]
     Map(#[from] MapError),
     #[error("{what} has {got} values, expected {expected}")]
     WrongLength {

@@ -44,7 +44,7 @@ impl IpcDomainArgs {
 /// process may still be using the domain).
 pub fn release_domain(settings: &IpcSettings) {
     if let Err(e) = edm_ipc::release_domain_if_unused(settings) {
-        tracing::debug!("releasing the iceoryx2 domain: {e}");
+        tracing::debug!("releasing the iceoryx2 domain: {}", error_chain(&e));
     }
 }
 
@@ -57,6 +57,19 @@ pub fn init_logging(default_level: &str) {
         )
         .with_writer(std::io::stderr)
         .init();
+}
+
+/// An error and its causes on one line, `what failed: why: why`, each once (what the exit
+/// prints; for logs and messages that carry an error outside an `anyhow` chain).
+pub fn error_chain(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut line = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        line.push_str(": ");
+        line.push_str(&c.to_string());
+        cause = c.source();
+    }
+    line
 }
 
 /// The exit of a binary named `program`: success, or the error with its context chain
@@ -91,6 +104,25 @@ mod tests {
             .settings()
             .expect("built-in settings");
         assert_ne!(default.prefix(), "edmproc_");
+    }
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("outer")]
+    struct Outer(#[source] std::io::Error);
+
+    #[test]
+    fn the_chain_names_each_cause_once() {
+        let e = Outer(std::io::Error::other("inner"));
+        assert_eq!(error_chain(&e), "outer: inner");
+        let anyhow_line = format!(
+            "{:#}",
+            anyhow::Error::new(Outer(std::io::Error::other("inner")))
+        );
+        assert_eq!(
+            error_chain(&e),
+            anyhow_line,
+            "the same line as the exit prints"
+        );
     }
 
     #[test]

@@ -50,6 +50,9 @@ impl Shell {
         settings: &IpcSettings,
         prefix: &str,
     ) -> Result<Shell, ShellError> {
+        // From here on the domain is released at exit, also when joining fails (iceoryx2
+        // creates its node counter before it fails to create the node).
+        let release = ReleaseDomain(settings.clone());
         let node = IpcNode::create(name, settings)?;
         Bus::new(&node, prefix)?;
         let startup_cleaned = node.startup_cleanup().removed.len();
@@ -66,7 +69,7 @@ impl Shell {
             janitor: None,
             dead_nodes_seen: 0,
             node,
-            _release: ReleaseDomain(settings.clone()),
+            _release: release,
         })
     }
 
@@ -117,7 +120,9 @@ impl Shell {
                     pid = ?n.pid,
                     "a peer died; its iceoryx2 resources were removed"
                 ),
-                JanitorEvent::CleanupFailed(e) => tracing::debug!("dead-node cleanup: {e}"),
+                JanitorEvent::CleanupFailed(e) => {
+                    tracing::debug!("dead-node cleanup: {}", edm_process::error_chain(e));
+                }
                 JanitorEvent::Tick { now_ns } => on_tick(now_ns),
             },
         )

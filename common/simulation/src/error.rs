@@ -17,7 +17,7 @@ pub enum SimError {
     },
     #[error(transparent)]
     Wheels(#[from] ClusterError),
-    #[error("dynamics kernel: {0}")]
+    #[error("the dynamics kernel failed")]
     Kernel(#[from] KernelError),
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),

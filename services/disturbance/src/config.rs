@@ -133,7 +133,7 @@ struct ConfigFile {
 /// Configuration errors name the file and the key.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read")]
     Io {
         path: String,
         #[source]
@@ -152,7 +152,7 @@ pub enum ConfigError {
         "{file}: [wheels]: give either `file` or `[[wheels.wheel]]` tables, not both or neither"
     )]
     WheelSource { file: String },
-    #[error("{file}: wheel cluster: {source}")]
+    #[error("{file}: wheel cluster")]
     Wheels {
         file: String,
         #[source]

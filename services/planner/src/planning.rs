@@ -18,9 +18,9 @@ use crate::request::{Goal, PlanSpec, RequestError};
 /// Why a request was not planned; each maps to one [`PlanStatus`].
 #[derive(Debug, thiserror::Error)]
 pub enum PlanFailure {
-    #[error("invalid request: {0}")]
+    #[error("invalid request")]
     Request(#[from] RequestError),
-    #[error("{0}")]
+    #[error(transparent)]
     Plan(#[from] PlanError),
     #[error(
         "the joint-goal zero-disturbance path stalls {0:.3e} rad short of the goal (Ker(Z2) is \

@@ -55,6 +55,7 @@ pub fn failed(request_id: u64, failure: &PlanFailure) -> PlanResponse {
     let mut r = PlanResponse::ZERO;
     r.request_id = request_id;
     r.status = failure.status().code();
-    r.set_note(&failure.to_string());
+    // The failure and its causes: a note carries no error chain of its own.
+    r.set_note(&edm_process::error_chain(failure));
     r
 }

@@ -126,7 +126,8 @@ impl State {
                 tracing::warn!(
                     request = req.request_id,
                     status = ?failure.status(),
-                    "not planned ({ms:.1} ms): {failure}"
+                    "not planned ({ms:.1} ms): {}",
+                    edm_process::error_chain(&failure)
                 );
                 response::failed(req.request_id, &failure)
             }
@@ -143,7 +144,10 @@ pub fn run(
 ) -> Result<RunSummary, ServiceError> {
     match serve_until_shutdown(model, settings, options) {
         Err(e @ ServiceError::Shell(_)) if shutdown_requested() => {
-            tracing::info!("shutdown requested during start-up ({e})");
+            tracing::info!(
+                "shutdown requested during start-up ({})",
+                edm_process::error_chain(&e)
+            );
             Ok(RunSummary::default())
         }
         other => other,
