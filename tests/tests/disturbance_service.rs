@@ -86,7 +86,7 @@ fn wait_ready(health: &StreamSubscriber<Health>) -> Health {
 }
 
 fn command(seq: u64, q: [f64; 3], qd: [f64; 3], qdd: [f64; 3]) -> JointCommand {
-    JointCommand::new(seq, edm_ipc::now_ns(), &q, &qd, &qdd).unwrap()
+    JointCommand::new(seq, edm_os::now_ns(), &q, &qd, &qdd).unwrap()
 }
 
 /// A smooth, valid command for sequence `k`.
@@ -289,7 +289,7 @@ fn bad_inputs_are_rejected_counted_and_never_published() {
         std::thread::sleep(Duration::from_millis(3));
     }
     io.commands.publish(smooth(10)).unwrap();
-    let start = edm_ipc::now_ns();
+    let start = edm_os::now_ns();
     let (mut reports, mut wheels, mut events) = (Vec::new(), Vec::new(), Vec::new());
     let mut health = first;
     let expected_rejections =

@@ -247,7 +247,7 @@ fn lockstep_run(name: &str, stream: Stream, service: bool, sim_args: &[&str]) ->
     let mut commander = Commander::new(stream);
     for k in 1..=STEPS {
         let (q, qd, qdd) = commander.command(k - 1);
-        let cmd = JointCommand::new(k, edm_ipc::now_ns(), &q, &qd, &qdd).unwrap();
+        let cmd = JointCommand::new(k, edm_os::now_ns(), &q, &qd, &qdd).unwrap();
         commands.publish(cmd).unwrap();
         let Some(s) = wait_state(&states, k, 10 * SECOND) else {
             collect(&events, &mut run.events);
@@ -451,7 +451,7 @@ fn io<'n>(node: &'n edm_ipc::IpcNode, prefix: &str) -> Io<'n> {
 }
 
 fn rest(seq: u64, q: [f64; 3]) -> JointCommand {
-    JointCommand::new(seq, edm_ipc::now_ns(), &q, &[0.0; 3], &[0.0; 3]).unwrap()
+    JointCommand::new(seq, edm_os::now_ns(), &q, &[0.0; 3], &[0.0; 3]).unwrap()
 }
 
 /// Waits until an event with `code` and `detail` (and `sequence`, if given) has arrived.
@@ -672,7 +672,7 @@ fn a_burst_of_commands_steps_each_once_without_waiting_for_skipped_wheel_command
     for k in 1..=20 {
         let (q, qd, qdd) = commander.command(k - 1);
         io.commands
-            .publish(JointCommand::new(k, edm_ipc::now_ns(), &q, &qd, &qdd).unwrap())
+            .publish(JointCommand::new(k, edm_os::now_ns(), &q, &qd, &qdd).unwrap())
             .unwrap();
     }
     let s = wait_state(&io.states, 20, 10 * SECOND);

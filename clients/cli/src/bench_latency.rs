@@ -2,8 +2,9 @@
 
 use clap::Args;
 use edm_bus::Bus;
-use edm_ipc::{IpcNode, PeriodicTimer, TimerError, now_ns, shutdown_requested};
+use edm_ipc::{IpcNode, shutdown_requested};
 use edm_msgs::{DisturbanceReport, JointCommand};
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 use hdrhistogram::Histogram;
 use serde_json::json;
 

@@ -5,9 +5,10 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use edm_bus::Bus;
-use edm_ipc::{IpcNode, PeriodicTimer, TimerError, now_ns, shutdown_requested};
+use edm_ipc::{IpcNode, shutdown_requested};
 use edm_model::Model;
 use edm_msgs::JointCommand;
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_simulation::trajectory::{Profile, ProfiledPath, Side, Trajectory, parse_csv};
 
 use crate::ipc_args::PipelineArgs;

@@ -7,11 +7,12 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, bail};
 use clap::Args;
 use edm_bus::Bus;
-use edm_ipc::{IpcNode, IpcSettings, now_ns, shutdown_requested};
+use edm_ipc::{IpcNode, IpcSettings, shutdown_requested};
 use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, SaturationWarning, SimState,
     WheelCommand,
 };
+use edm_os::now_ns;
 use edm_simulation::trajectory::{PiecewiseAccelerationStream, Profile, ProfiledPath, Trajectory};
 use edm_simulation::{ControlMode, SimConfig, Simulator};
 

@@ -5,11 +5,9 @@ use std::collections::HashMap;
 use anyhow::Context;
 use clap::Args;
 use edm_bus::Bus;
-use edm_ipc::{
-    CallbackProgression, IpcNode, PeriodicTimer, new_waitset, now_ns, shutdown_requested,
-    shutdown_waker,
-};
+use edm_ipc::{CallbackProgression, IpcNode, new_waitset, shutdown_requested, shutdown_waker};
 use edm_msgs::{DisturbanceReport, Event, Health, SaturationWarning, SimState, WheelCommand};
+use edm_os::{PeriodicTimer, now_ns};
 use serde_json::Value;
 
 use crate::Format;

@@ -4,8 +4,9 @@ use std::time::Duration;
 
 use clap::Args;
 use edm_bus::Bus;
-use edm_ipc::{IpcNode, list_nodes, now_ns};
+use edm_ipc::{IpcNode, list_nodes};
 use edm_msgs::{Health, ModelInfoRequest, Topic};
+use edm_os::now_ns;
 use serde_json::json;
 
 use crate::Format;

@@ -13,9 +13,10 @@ use std::time::Duration;
 
 use edm_ipc::testing::TestDomain;
 use edm_ipc::{
-    CallbackProgression, IpcNode, IpcSettings, PeriodicTimer, PlacementDefault, StreamPublisher,
-    StreamSettings, StreamSubscriber, ZeroCopySend, new_waitset, now_ns, sleep_until_ns,
+    CallbackProgression, IpcNode, IpcSettings, PlacementDefault, StreamPublisher, StreamSettings,
+    StreamSubscriber, ZeroCopySend, new_waitset,
 };
+use edm_os::{PeriodicTimer, now_ns, sleep_until_ns};
 
 // ---------------------------------------------------------------- allocation counting
 

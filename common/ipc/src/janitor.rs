@@ -6,10 +6,10 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use crate::clock::now_ns;
 use crate::node::{NodeInfo, NodeListError, cleanup_dead_nodes};
 use crate::settings::IpcSettings;
 use crate::shutdown::shutdown_requested;
+use edm_os::now_ns;
 
 /// How often the thread looks at its stop flag (and calls back with [`JanitorEvent::Tick`]).
 pub const JANITOR_TICK: Duration = Duration::from_millis(20);

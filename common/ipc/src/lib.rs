@@ -6,9 +6,7 @@
 //!   background thread;
 //! - [`stream`]: typed publish-subscribe streams with a wake-up event beside each;
 //! - [`rpc`]: typed request-response with wake-ups;
-//! - [`timer`] and [`clock`]: a nanosecond timerfd for the real-time loop, `now_ns`;
 //! - [`shutdown`]: SIGINT/SIGTERM handling for service loops;
-//! - [`realtime`]: `SCHED_FIFO` and `mlockall` for a loop thread;
 //! - [`waitset`]: WaitSet creation;
 //! - [`cleanup`] and [`testing`]: listing/removing a domain's files, isolated test domains.
 //!
@@ -28,13 +26,14 @@
 //! }
 //! ```
 //!
-//! A 10 kHz real-time loop paced by the timerfd (no WaitSet: iceoryx2 0.10's
+//! A 10 kHz real-time loop paced by the timerfd of `edm-os` (no WaitSet: iceoryx2 0.10's
 //! `WaitSet::wait_and_process_once` allocates twice per wake-up):
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use edm_ipc::{IpcNode, IpcSettings, PeriodicTimer, StreamPublisher, StreamSettings,
-//!               StreamSubscriber, TimerError, shutdown_requested};
+//! use edm_ipc::{IpcNode, IpcSettings, StreamPublisher, StreamSettings, StreamSubscriber,
+//!               shutdown_requested};
+//! use edm_os::{PeriodicTimer, TimerError};
 //! let settings = IpcSettings::builder().env_overrides()?.build()?;
 //! let node = IpcNode::create("disturbance", &settings)?;
 //! let stream = StreamSettings::default();
@@ -64,16 +63,13 @@
 //! [`shutdown_requested`].
 
 pub mod cleanup;
-pub mod clock;
 pub mod janitor;
 pub mod node;
-pub mod realtime;
 pub mod rpc;
 pub mod settings;
 pub mod shutdown;
 pub mod stream;
 pub mod testing;
-pub mod timer;
 pub mod waitset;
 
 /// The iceoryx2 service variant used everywhere: inter-process, single-threaded ports.
@@ -82,13 +78,11 @@ pub type Ipc = iceoryx2::service::ipc::Service;
 pub use cleanup::{
     CleanupError, IpcFiles, list_ipc_files, release_domain_if_unused, remove_ipc_files,
 };
-pub use clock::{SleepError, now_ns, sleep_until_ns};
 pub use janitor::{DeadNodeJanitor, JanitorEvent};
 pub use node::{
     DeadNodeCleanup, IpcNode, NodeError, NodeInfo, NodeListError, NodeLiveness, cleanup_dead_nodes,
     list_nodes,
 };
-pub use realtime::{Realtime, RealtimeError, enter_realtime};
 pub use rpc::{
     PendingCall, RpcCallError, RpcClient, RpcCreateError, RpcServeError, RpcServer, RpcSettings,
 };
@@ -101,7 +95,6 @@ pub use stream::{
     PublishError, Published, StreamCreateError, StreamPublisher, StreamReceiveError,
     StreamSettings, StreamSubscriber, Wakeups,
 };
-pub use timer::{Expirations, PeriodicTimer, TimerError};
 pub use waitset::new_waitset;
 
 /// iceoryx2 itself, for what this crate does not wrap.

@@ -31,8 +31,8 @@ use iceoryx2::service::port_factory::server::ServerCreateError;
 use iceoryx2::service::port_factory::{event, request_response};
 
 use crate::Ipc;
-use crate::clock::now_ns;
 use crate::node::IpcNode;
+use edm_os::now_ns;
 
 /// Port name of an RPC server's listener.
 pub const SERVER_LISTENER_NAME: &str = "edm-rpc-server";

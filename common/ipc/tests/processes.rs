@@ -15,9 +15,10 @@ use common::{
 };
 use edm_ipc::testing::TestDomain;
 use edm_ipc::{
-    CallbackProgression, IpcNode, IpcSettings, NodeLiveness, PeriodicTimer, StreamPublisher,
-    StreamSettings, StreamSubscriber, list_nodes, new_waitset, shutdown_requested, shutdown_waker,
+    CallbackProgression, IpcNode, IpcSettings, NodeLiveness, StreamPublisher, StreamSettings,
+    StreamSubscriber, list_nodes, new_waitset, shutdown_requested, shutdown_waker,
 };
+use edm_os::PeriodicTimer;
 
 const TOPIC: &str = "edm/test/process";
 

@@ -219,7 +219,7 @@ impl DisturbanceCycle {
     /// Kernel evaluation and the wheel command for one accepted command. Returns false (and
     /// leaves the safe output) if the kernel fails or produces a non-finite number.
     fn compute(&mut self, cmd: &JointCommand, now_ns: u64) -> bool {
-        let t0 = edm_ipc::now_ns();
+        let t0 = edm_os::now_ns();
         let state = JointState {
             q: cmd.q(),
             qd: cmd.qd(),
@@ -234,7 +234,7 @@ impl DisturbanceCycle {
             );
             return false;
         }
-        self.report.compute_stamp_ns = edm_ipc::now_ns();
+        self.report.compute_stamp_ns = edm_os::now_ns();
         self.report.compute_time_ns = self.report.compute_stamp_ns.saturating_sub(t0);
         self.feedforward_b = *self.ws.wheel_torque_b();
         self.wheel_command.command_sequence = cmd.sequence;

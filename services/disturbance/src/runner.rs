@@ -15,14 +15,15 @@ use std::time::Duration;
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
     CallbackProgression, DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError,
-    PeriodicTimer, PublishError, RpcServeError, RpcServer, StreamPublisher, StreamReceiveError,
-    StreamSubscriber, TimerError, new_waitset, now_ns, shutdown_requested, shutdown_waker,
+    PublishError, RpcServeError, RpcServer, StreamPublisher, StreamReceiveError, StreamSubscriber,
+    new_waitset, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
     SaturationWarning, Severity, WheelCommand, WheelTelemetry,
 };
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 
 use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
 use crate::cycle::{CycleError, DisturbanceCycle};
@@ -51,7 +52,7 @@ pub enum ServiceError {
     #[error("starting the dead-node cleanup thread: {0}")]
     Janitor(std::io::Error),
     #[error("making the loop real-time: {0}")]
-    Realtime(#[from] edm_ipc::RealtimeError),
+    Realtime(#[from] edm_os::RealtimeError),
     #[error(
         "busy-poll mode at a real-time priority would starve its core: use timer or on-command \
          mode with loop.realtime_priority"
@@ -233,7 +234,7 @@ pub fn run(
         if config.loop_settings.mode == LoopMode::BusyPoll {
             return Err(ServiceError::BusyPollRealtime);
         }
-        let rt = edm_ipc::enter_realtime(priority, config.loop_settings.lock_memory)?;
+        let rt = edm_os::enter_realtime(priority, config.loop_settings.lock_memory)?;
         tracing::info!(
             "loop thread at SCHED_FIFO priority {}{}",
             rt.priority,

@@ -10,12 +10,12 @@ use std::time::{Duration, Instant};
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    CallbackProgression, IpcNode, IpcSettings, NodeError, PeriodicTimer, PublishError,
-    RpcServeError, StreamPublisher, TimerError, new_waitset, now_ns, shutdown_requested,
-    shutdown_waker,
+    CallbackProgression, IpcNode, IpcSettings, NodeError, PublishError, RpcServeError,
+    StreamPublisher, new_waitset, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{JointCommand, PlanRequest, PlanResponse};
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 
 use crate::planning::{PlanFailure, Planner};
 use crate::request::PlanSpec;

@@ -5,7 +5,8 @@
 //! - [`runner`]: the process loop (ports, the two modes, housekeeping, shutdown);
 //! - [`events`]: rate-limited outgoing events and the simulator's `detail` codes;
 //! - [`stats`]: run statistics (`--stats-json`);
-//! - [`wait`]: `ppoll` on the stream listeners (no allocation per wake-up).
+//! - the lockstep loop waits with `edm_os::wait_readable` (`ppoll` on the stream listeners, no
+//!   allocation per wake-up).
 //!
 //! The crate's README (below) is the protocol for commanders, planners and experiments.
 //!
@@ -15,7 +16,6 @@ pub mod core;
 pub mod events;
 pub mod runner;
 pub mod stats;
-pub mod wait;
 
 pub use crate::core::{CoreOptions, SimCore, TimeoutAction};
 pub use runner::{Mode, RunError, RunOptions, StartPolicy, run};

@@ -17,19 +17,19 @@ use std::time::Duration;
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError, PeriodicTimer, PublishError,
-    ShutdownError, StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError, now_ns,
-    shutdown_requested, shutdown_waker,
+    DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, NodeError, PublishError, ShutdownError,
+    StreamPublisher, StreamReceiveError, StreamSubscriber, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{Event, EventCode, JointCommand, Severity, SimState, WheelCommand, WheelTelemetry};
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_simulation::{SimConfig, SimError};
 use serde::Serialize;
 
 use crate::core::{CoreError, CoreOptions, SimCore};
 use crate::events::{FAILED_STEP, Occurrence};
 use crate::stats::{RunStats, RunSummary};
-use crate::wait::{WaitError, Woke, raw_fd, wait_readable};
+use edm_os::{WaitError, Woke, raw_fd, wait_readable};
 
 /// Joint commands queued inside the process in lockstep (beyond the stream's own 32).
 pub const LOCKSTEP_QUEUE: usize = 256;

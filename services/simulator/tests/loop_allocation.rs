@@ -78,7 +78,7 @@ fn the_lockstep_loop_allocates_only_in_iceoryx2s_publish() {
     wc.applied_nm[..4].copy_from_slice(&[0.01, -0.01, 0.02, 0.0]);
     let mut step = |k: u64| {
         commands
-            .publish(JointCommand::new(k, edm_ipc::now_ns(), &q, &zeros, &zeros).unwrap())
+            .publish(JointCommand::new(k, edm_os::now_ns(), &q, &zeros, &zeros).unwrap())
             .unwrap();
         wc.command_sequence = k;
         wheels.publish(wc).unwrap();

@@ -22,7 +22,7 @@ impl Sample {
     pub fn new(seq: u64) -> Self {
         Self {
             seq,
-            stamp_ns: edm_ipc::now_ns(),
+            stamp_ns: edm_os::now_ns(),
             value: seq as f64 * 0.5,
         }
     }

@@ -6,7 +6,7 @@ pub const NANOS_PER_SEC: u64 = 1_000_000_000;
 /// Why an absolute sleep ended early or failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum SleepError {
-    /// A signal handler ran (check [`crate::shutdown::shutdown_requested`]).
+    /// A signal handler ran (check `edm_ipc::shutdown_requested`).
     #[error("sleep interrupted by a signal")]
     Interrupted,
     /// `clock_nanosleep` failed with this errno.

@@ -1,11 +1,11 @@
 //! Waiting on a few file descriptors (stream listeners, the shutdown eventfd) with a
 //! nanosecond timeout: one `ppoll(2)`, no allocation.
 //!
-//! The lockstep loop sleeps here instead of in an iceoryx2 WaitSet: iceoryx2 0.10's
+//! The simulator's lockstep loop sleeps here instead of in an iceoryx2 WaitSet: iceoryx2 0.10's
 //! `WaitSet::wait_and_process_once` allocates twice per wake-up (notes/ipc.md), and lockstep
 //! wakes at least twice per step.
 
-use edm_ipc::iceoryx2::prelude::FileDescriptorBased;
+use iceoryx2_bb_posix::file_descriptor::FileDescriptorBased;
 
 /// Most descriptors one wait watches.
 pub const MAX_FDS: usize = 4;
@@ -83,15 +83,15 @@ mod tests {
 
     #[test]
     fn times_out_and_sees_a_readable_descriptor() {
-        let timer = edm_ipc::PeriodicTimer::new(2_000_000).unwrap();
+        let timer = crate::PeriodicTimer::new(2_000_000).unwrap();
         let fd = raw_fd(&timer);
-        let start = edm_ipc::now_ns();
+        let start = crate::now_ns();
         assert_eq!(wait_readable(&[fd], Some(100_000)).unwrap(), Woke::Timeout);
         assert_eq!(
             wait_readable(&[fd], Some(1_000_000_000)).unwrap(),
             Woke::Ready
         );
-        let waited = edm_ipc::now_ns() - start;
+        let waited = crate::now_ns() - start;
         assert!((1_900_000..900_000_000).contains(&waited), "{waited} ns");
         assert_eq!(wait_readable(&[], Some(1_000)).unwrap(), Woke::Timeout);
     }

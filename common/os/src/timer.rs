@@ -6,7 +6,8 @@
 //! iceoryx2 0.10 attaches anything that implements
 //! [`SynchronousMultiplexing`] (a marker over [`FileDescriptorBased`]).
 
-use iceoryx2::prelude::{FileDescriptor, FileDescriptorBased, SynchronousMultiplexing};
+use iceoryx2_bb_posix::file_descriptor::{FileDescriptor, FileDescriptorBased};
+use iceoryx2_bb_posix::file_descriptor_set::SynchronousMultiplexing;
 
 use crate::clock::{now_ns, ns_to_timespec};
 
@@ -28,7 +29,7 @@ pub enum TimerError {
     /// Waiting for the timer (poll) failed with this errno.
     #[error("poll on the timerfd failed with errno {0}")]
     Wait(i32),
-    /// A signal interrupted the wait (check [`crate::shutdown::shutdown_requested`]).
+    /// A signal interrupted the wait (check `edm_ipc::shutdown_requested`).
     #[error("wait on the timer interrupted by a signal")]
     Interrupted,
 }

@@ -1,0 +1,21 @@
+//! Operating-system primitives of the pipeline's loops (Linux), no IPC:
+//!
+//! - [`clock`]: the project-wide time base, `CLOCK_MONOTONIC` in nanoseconds ([`now_ns`],
+//!   [`sleep_until_ns`]);
+//! - [`timer`]: a nanosecond timerfd ([`PeriodicTimer`]) that counts missed periods and
+//!   attaches to an iceoryx2 WaitSet;
+//! - [`realtime`]: `SCHED_FIFO` and `mlockall` for a loop thread ([`enter_realtime`]);
+//! - [`wait`]: waiting on a few file descriptors with a nanosecond timeout, one `ppoll(2)`.
+//!
+//! Nothing here allocates or locks on the per-cycle path (`now_ns`, `PeriodicTimer::read` /
+//! `wait`, `wait_readable`).
+
+pub mod clock;
+pub mod realtime;
+pub mod timer;
+pub mod wait;
+
+pub use clock::{SleepError, now_ns, sleep_until_ns};
+pub use realtime::{Realtime, RealtimeError, enter_realtime};
+pub use timer::{Expirations, PeriodicTimer, TimerError};
+pub use wait::{MAX_FDS, WaitError, Woke, raw_fd, wait_readable};
