@@ -8,8 +8,9 @@ use edm_bus::Bus;
 use edm_ipc::{IpcNode, shutdown_requested};
 use edm_model::Model;
 use edm_msgs::JointCommand;
+use edm_numeric::{Profile, ProfiledPath, Side};
 use edm_os::{PeriodicTimer, TimerError, now_ns};
-use edm_simulation::trajectory::{Profile, ProfiledPath, Side, Trajectory, parse_csv};
+use edm_simulation::trajectory::{Trajectory, parse_csv};
 
 use crate::ipc_args::PipelineArgs;
 

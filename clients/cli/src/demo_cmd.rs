@@ -12,8 +12,9 @@ use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, SaturationWarning, SimState,
     WheelCommand,
 };
+use edm_numeric::{Profile, ProfiledPath};
 use edm_os::now_ns;
-use edm_simulation::trajectory::{PiecewiseAccelerationStream, Profile, ProfiledPath, Trajectory};
+use edm_simulation::trajectory::{PiecewiseAccelerationStream, Trajectory};
 use edm_simulation::{ControlMode, SimConfig, Simulator};
 
 #[derive(Debug, Args)]

@@ -19,7 +19,6 @@ pub mod error;
 pub mod export;
 pub mod field;
 pub mod local;
-pub mod ode;
 pub mod pathfile;
 pub mod progress;
 pub mod render;

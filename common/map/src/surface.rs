@@ -24,9 +24,9 @@ use serde::Serialize;
 
 use crate::error::MapError;
 use crate::local::{Local3, local3, slice_columns};
-use crate::ode::{Dopri5, Tolerances};
 use crate::progress::Progress;
 use crate::slice::MapSlice;
+use edm_numeric::ode::{Dopri5, Tolerances};
 
 /// Settings of the surface construction. Lengths in map units (rad or m).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -16,9 +16,9 @@ use serde::Serialize;
 
 use crate::error::MapError;
 use crate::local::{Local2, local2, slice_columns};
-use crate::ode::{Dopri5, Tolerances, next_step};
 use crate::progress::Progress;
 use crate::slice::MapSlice;
+use edm_numeric::ode::{Dopri5, Tolerances, next_step};
 
 /// Why one end of a traced line stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

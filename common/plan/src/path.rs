@@ -1,7 +1,7 @@
 //! Geometric joint paths `q(s)`, `s ∈ [0, L]`, sampled with their first and second
 //! derivatives; time comes later ([`crate::trajectory`]).
 
-use edm_map::ode::{Dopri5, Tolerances};
+use edm_numeric::ode::{Dopri5, Tolerances};
 
 use crate::error::PlanError;
 

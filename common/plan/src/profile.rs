@@ -1,10 +1,10 @@
-//! Velocity profiles: one implementation for the whole workspace, edm-simulation's
-//! [`edm_simulation::trajectory::Profile`] (half-sine, constant acceleration, minimum
-//! jerk), re-exported here; the planner evaluates its scaling `u(τ)`, `τ = t/T ∈ [0, 1]`,
+//! Velocity profiles: one implementation for the whole workspace, edm-numeric's
+//! [`edm_numeric::Profile`] (half-sine, constant acceleration, minimum jerk), which the
+//! simulator also uses, re-exported here because [`crate::Timing`] names it; the planner evaluates its scaling `u(τ)`, `τ = t/T ∈ [0, 1]`,
 //! `u(0) = 0`, `u(1) = 1`, zero rate at both ends.
 
-pub use edm_simulation::trajectory::Profile;
-use edm_simulation::trajectory::Side;
+pub use edm_numeric::Profile;
+use edm_numeric::Side;
 
 /// `(u, du/dτ, d²u/dτ²)` of `profile` at `τ` (clamped to [0, 1]); where `d²u/dτ²` jumps
 /// (the middle of the constant-acceleration profile) the value after the jump.
@@ -15,7 +15,7 @@ pub fn eval(profile: Profile, tau: f64) -> (f64, f64, f64) {
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
-    use edm_simulation::trajectory::{ProfiledPath, Side, Trajectory};
+    use edm_numeric::{ProfiledPath, Side};
 
     use super::*;
     use crate::path::StraightPath;
@@ -42,9 +42,8 @@ mod tests {
             };
             let names = vec!["a".into(), "b".into(), "c".into()];
             let traj = time_parameterize(&mut path, timing, names).unwrap();
-            let sim: Trajectory = ProfiledPath::between(&from, &to, 1.5, profile)
-                .unwrap()
-                .into();
+            // What the simulator samples for a profiled joint command.
+            let sim = ProfiledPath::between(&from, &to, 1.5, profile).unwrap();
             let (mut q, mut qd, mut qdd) = ([0.0; 3], [0.0; 3], [0.0; 3]);
             for k in 1..traj.len() - 1 {
                 sim.sample(traj.t[k], Side::Right, &mut q, &mut qd, &mut qdd);

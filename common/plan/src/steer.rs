@@ -66,8 +66,8 @@
 //! Frames: goals and end-effector positions in inertial axes (m), with the spacecraft pose of
 //! the task at the start; joint values in rad.
 
-use edm_map::ode::{Dopri5, Tolerances};
 use edm_model::Model;
+use edm_numeric::ode::{Dopri5, Tolerances};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 

@@ -11,8 +11,8 @@
 //!   straight end-effector line is imposed (see [`crate::steer`] for why and how).
 
 use edm_dynamics::{JointState, Workspace, evaluate};
-use edm_map::ode::{Dopri5, Tolerances};
 use edm_model::Model;
+use edm_numeric::ode::{Dopri5, Tolerances};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -97,7 +97,7 @@ pub fn joint_goal_path<'m>(
             Err(e) => return Err(e),
         };
         if err > 1.0 {
-            h = edm_map::ode::next_step(step, err, &ZERO_TOL);
+            h = edm_numeric::ode::next_step(step, err, &ZERO_TOL);
             if h < ZERO_TOL.h_min {
                 break;
             }
@@ -111,7 +111,7 @@ pub fn joint_goal_path<'m>(
         } else if d > best.0 + 1e-9 {
             break;
         }
-        h = edm_map::ode::next_step(step, err, &ZERO_TOL);
+        h = edm_numeric::ode::next_step(step, err, &ZERO_TOL);
     }
     let report = JointGoalReport {
         length_rad: best.1,

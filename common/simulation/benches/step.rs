@@ -8,7 +8,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
-use edm_simulation::{ArmMode, ControlMode, Profile, ProfiledPath, SimConfig, Simulator};
+use edm_numeric::{Profile, ProfiledPath};
+use edm_simulation::{ArmMode, ControlMode, SimConfig, Simulator};
 
 const MODEL: &str = "arm7_large_spacecraft";
 

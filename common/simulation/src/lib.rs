@@ -33,4 +33,4 @@ pub use error::SimError;
 pub use motion::JointCommand;
 pub use simulator::Simulator;
 pub use state::{Fuel, Metrics, SimState, Work};
-pub use trajectory::{Profile, ProfiledPath, SplineTrajectory, Trajectory};
+pub use trajectory::Trajectory;

@@ -2,7 +2,8 @@
 //! stream of joint commands (each `(q, q̇, q̈)` at a time, extended with constant acceleration
 //! until the next one arrives).
 
-use crate::trajectory::{Side, Trajectory};
+use crate::trajectory::Trajectory;
+use edm_numeric::Side;
 
 /// A joint command: positions (rad or m), rates (/s), accelerations (/s²), model joint order.
 #[derive(Debug, Clone, Copy)]

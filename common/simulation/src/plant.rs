@@ -58,7 +58,7 @@ use nalgebra::{
 
 use crate::error::SimError;
 use crate::motion::ArmMotion;
-use crate::trajectory::Side;
+use edm_numeric::Side;
 
 /// Index of the angular rows in a linear-first twist or wrench (DESIGN.md §2).
 pub const ANGULAR: std::ops::Range<usize> = 3..6;

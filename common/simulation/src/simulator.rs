@@ -32,7 +32,8 @@ use crate::error::SimError;
 use crate::motion::{ArmMotion, JointCommand};
 use crate::plant::{ArmDrive, HeldInputs, Layout, Plant, Rotors};
 use crate::state::{Fuel, Metrics, SimState};
-use crate::trajectory::{Side, Trajectory};
+use crate::trajectory::Trajectory;
+use edm_numeric::Side;
 
 /// Largest jump (rad or m) a new prescribed motion may make from the present joint positions.
 pub const CONTINUITY_TOLERANCE: f64 = 1e-6;

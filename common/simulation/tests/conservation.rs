@@ -7,9 +7,8 @@
 //! - The kinetic energy changes by exactly the work of the motors, joint efforts and jets.
 #![allow(clippy::unwrap_used)]
 
-use edm_simulation::{
-    ArmMode, ControlMode, Feedforward, Profile, ProfiledPath, SimConfig, SimState, Simulator,
-};
+use edm_numeric::{Profile, ProfiledPath};
+use edm_simulation::{ArmMode, ControlMode, Feedforward, SimConfig, SimState, Simulator};
 use edm_testkit::random::{random_vector, rng};
 use edm_testkit::reference::{body_motions, kinetic_energy, momentum};
 use edm_testkit::shipped_model;

@@ -3,10 +3,10 @@
 //! wheels and jets) produce bit-identical states at every step.
 #![allow(clippy::unwrap_used)]
 
-use edm_simulation::trajectory::Side;
+use edm_numeric::Side;
+use edm_numeric::{Profile, ProfiledPath};
 use edm_simulation::{
-    ArmMode, ControlMode, Feedforward, JointCommand, Profile, ProfiledPath, SimConfig, SimState,
-    Simulator, Trajectory,
+    ArmMode, ControlMode, Feedforward, JointCommand, SimConfig, SimState, Simulator, Trajectory,
 };
 use edm_testkit::random::{random_vector, rng};
 use edm_testkit::shipped_model;

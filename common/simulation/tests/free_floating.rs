@@ -9,8 +9,9 @@
 
 use edm_dynamics::{JointState, Workspace, evaluate};
 use edm_model::Model;
-use edm_simulation::trajectory::Side;
-use edm_simulation::{Profile, ProfiledPath, SimConfig, Simulator, Trajectory};
+use edm_numeric::Side;
+use edm_numeric::{Profile, ProfiledPath};
+use edm_simulation::{SimConfig, Simulator, Trajectory};
 use edm_testkit::reference::{body_motions, momentum};
 use edm_testkit::shipped_model;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};

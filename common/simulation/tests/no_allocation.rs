@@ -2,9 +2,8 @@
 //! arm mode, with joint and wheel commands set between steps as a process would.
 #![allow(clippy::unwrap_used)]
 
-use edm_simulation::{
-    ArmMode, ControlMode, Feedforward, JointCommand, Profile, ProfiledPath, SimConfig, Simulator,
-};
+use edm_numeric::{Profile, ProfiledPath};
+use edm_simulation::{ArmMode, ControlMode, Feedforward, JointCommand, SimConfig, Simulator};
 use edm_testkit::shipped_model;
 
 use edm_testkit::alloc::{CountingAllocator, allocations_in};

@@ -4,9 +4,8 @@
 //! `wheels+jets` lets the jets back the saturated wheels up.
 #![allow(clippy::unwrap_used)]
 
-use edm_simulation::{
-    ControlMode, Feedforward, Profile, ProfiledPath, SimConfig, Simulator, Trajectory, WheelLimit,
-};
+use edm_numeric::{Profile, ProfiledPath};
+use edm_simulation::{ControlMode, Feedforward, SimConfig, Simulator, Trajectory, WheelLimit};
 use edm_testkit::shipped_model;
 
 const FROM: [f64; 3] = [0.3, 0.8, -0.6];

@@ -4,9 +4,8 @@
 //! (`cargo test -p edm-simulation --test wheel_feedforward -- --nocapture`).
 #![allow(clippy::unwrap_used)]
 
-use edm_simulation::{
-    ControlMode, Feedforward, Profile, ProfiledPath, SimConfig, Simulator, Trajectory,
-};
+use edm_numeric::{Profile, ProfiledPath};
+use edm_simulation::{ControlMode, Feedforward, SimConfig, Simulator, Trajectory};
 use edm_testkit::shipped_model;
 
 /// A sizeable rest-to-rest move of all three joints in 2 s (rad).

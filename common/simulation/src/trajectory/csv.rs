@@ -5,8 +5,9 @@
 
 use std::io::Read;
 
+use edm_numeric::{CurveError, SplineTrajectory};
+
 use super::TrajectoryError;
-use super::spline::SplineTrajectory;
 
 /// Parses a trajectory for a model with joints `joint_names` (in model order); the result's
 /// values are in that order whatever the column order.
@@ -62,9 +63,9 @@ pub fn parse_csv(
         samples.push(row);
     }
     if times.len() < 2 {
-        return Err(TrajectoryError::TooFewSamples(times.len()));
+        return Err(CurveError::TooFewSamples(times.len()).into());
     }
-    SplineTrajectory::new(times, &samples)
+    Ok(SplineTrajectory::new(times, &samples)?)
 }
 
 /// For each column: `None` for the time column, `Some(j)` for the model's joint j.

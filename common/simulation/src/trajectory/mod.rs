@@ -1,26 +1,15 @@
 //! Joint trajectories `q(t)` with `q̇(t)` and `q̈(t)` in the model's joint order: from CSV
-//! samples (clamped cubic spline, [`spline`]) or programmatic rest-to-rest profiles
-//! ([`profile`]). Times are simulation time (s); before the first and after the last time the
+//! samples (clamped cubic spline, [`edm_numeric::spline`]) or programmatic rest-to-rest
+//! profiles ([`edm_numeric::profile`]). Times are simulation time (s); before the first and after the last time the
 //! end configuration is held.
 
+use edm_numeric::{CurveError, ProfiledPath, Side, SplineTrajectory};
+
 pub mod csv;
-pub mod profile;
-pub mod spline;
 pub mod stream;
 
 pub use self::csv::parse_csv;
-pub use profile::{Profile, ProfiledPath};
-pub use spline::SplineTrajectory;
 pub use stream::PiecewiseAccelerationStream;
-
-/// Which one-sided limit to take where `q̈` jumps (at the ends of a profile or a spline,
-/// between segments). An integrator stage at the start of a step uses the right limit, one at
-/// the end of a step the left limit, so a jump on a step boundary costs no accuracy.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
-    Left,
-    Right,
-}
 
 /// Errors from building or reading a trajectory.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -46,26 +35,8 @@ pub enum TrajectoryError {
         previous: f64,
         time: f64,
     },
-    #[error("a trajectory needs at least 2 samples, got {0}")]
-    TooFewSamples(usize),
-    #[error(
-        "sample times must be finite and strictly increasing: row {row} has {time} s after {previous} s"
-    )]
-    NotIncreasing {
-        row: usize,
-        previous: f64,
-        time: f64,
-    },
-    #[error("sample {row} has {got} values, expected {expected}")]
-    RowLength {
-        row: usize,
-        expected: usize,
-        got: usize,
-    },
-    #[error("sample {row}, joint {joint}: the value is not finite")]
-    NonFiniteSample { row: usize, joint: usize },
-    #[error("a segment duration or start time must be positive and finite, got {0} s")]
-    BadDuration(f64),
+    #[error(transparent)]
+    Curve(#[from] CurveError),
 }
 
 /// A joint trajectory of either kind.

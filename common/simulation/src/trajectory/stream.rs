@@ -1,6 +1,8 @@
 //! Turning a trajectory into a stream of joint commands one period apart.
 
-use super::{Side, Trajectory};
+use edm_numeric::Side;
+
+use super::Trajectory;
 
 /// A C¹ piecewise-constant-acceleration discretisation of a trajectory: command k carries
 /// `q̈_k = q̈(t_k + Δt/2)` (the trajectory's acceleration at the middle of the period) and
@@ -70,7 +72,7 @@ impl PiecewiseAccelerationStream {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::{Profile, ProfiledPath};
+    use edm_numeric::{Profile, ProfiledPath};
 
     #[test]
     fn the_stream_is_continuous_and_stays_on_the_trajectory() {

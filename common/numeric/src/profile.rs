@@ -10,9 +10,10 @@
 //! - [`Profile::MinimumJerk`]: `s = 10τ³ − 15τ⁴ + 6τ⁵`, zero `q̇` and `q̈` at both ends (C²
 //!   everywhere).
 //!
-//! The planner (edm-plan) times its paths with these same scalings: one implementation.
+//! The simulator (edm-simulation) and the planner (edm-plan) both time with these scalings:
+//! one implementation.
 
-use super::{Side, TrajectoryError};
+use crate::{CurveError, Side};
 
 /// A time scaling of a rest-to-rest segment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,7 +70,7 @@ impl ProfiledPath {
         to: &[f64],
         duration_s: f64,
         profile: Profile,
-    ) -> Result<Self, TrajectoryError> {
+    ) -> Result<Self, CurveError> {
         Self::through(
             0.0,
             vec![from.to_vec(), to.to_vec()],
@@ -85,30 +86,30 @@ impl ProfiledPath {
         waypoints: Vec<Vec<f64>>,
         durations_s: &[f64],
         profile: Profile,
-    ) -> Result<Self, TrajectoryError> {
+    ) -> Result<Self, CurveError> {
         if waypoints.len() < 2 || durations_s.len() + 1 != waypoints.len() {
-            return Err(TrajectoryError::TooFewSamples(waypoints.len()));
+            return Err(CurveError::TooFewSamples(waypoints.len()));
         }
         if !start_time_s.is_finite() {
-            return Err(TrajectoryError::BadDuration(start_time_s));
+            return Err(CurveError::BadDuration(start_time_s));
         }
         let dof = waypoints[0].len();
         for (row, w) in waypoints.iter().enumerate() {
             if w.len() != dof {
-                return Err(TrajectoryError::RowLength {
+                return Err(CurveError::RowLength {
                     row,
                     expected: dof,
                     got: w.len(),
                 });
             }
             if let Some(joint) = w.iter().position(|v| !v.is_finite()) {
-                return Err(TrajectoryError::NonFiniteSample { row, joint });
+                return Err(CurveError::NonFiniteSample { row, joint });
             }
         }
         let mut times = vec![start_time_s];
         for &d in durations_s {
             if !(d.is_finite() && d > 0.0) {
-                return Err(TrajectoryError::BadDuration(d));
+                return Err(CurveError::BadDuration(d));
             }
             times.push(times[times.len() - 1] + d);
         }
@@ -135,14 +136,10 @@ impl ProfiledPath {
         &self.waypoints
     }
 
-    pub(crate) fn sample(
-        &self,
-        t: f64,
-        side: Side,
-        q: &mut [f64],
-        qd: &mut [f64],
-        qdd: &mut [f64],
-    ) {
+    /// Writes `q` (rad or m), `q̇` (/s) and `q̈` (/s²) at time `t` (s); at a waypoint `side`
+    /// picks the one-sided limit of `q̈`; held at the first / last waypoint outside the path.
+    /// Does not allocate.
+    pub fn sample(&self, t: f64, side: Side, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         let last = self.times.len() - 1;
         let hold = |k: usize, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]| {
             q.copy_from_slice(&self.waypoints[k]);

@@ -7,12 +7,12 @@
 //! and the clamped end conditions `q̇(t₀) = q̇(t_N) = 0` make the arm start and stop at rest.
 //! The price: `q̈` is in general not zero at the two ends, so it steps from 0 to `q̈(t₀)` at the
 //! start and back to 0 at the end (the simulator evaluates one-sided limits there, see
-//! [`super::Side`]). A quintic with zero end accelerations would remove the steps but
+//! [`crate::Side`]). A quintic with zero end accelerations would remove the steps but
 //! overshoots more between samples.
 //!
 //! Outside `[t₀, t_N]` the first / last sample is held (`q̇ = q̈ = 0`).
 
-use super::{Side, TrajectoryError};
+use crate::{CurveError, Side};
 
 /// One joint's spline: knot values and the second derivatives at the knots ("moments").
 #[derive(Debug, Clone, PartialEq)]
@@ -31,15 +31,13 @@ pub struct SplineTrajectory {
 impl SplineTrajectory {
     /// Builds the spline. `times` (s) strictly increasing and finite, at least two;
     /// `samples[i]` is `q(tᵢ)` (rad or m), one value per joint, all finite.
-    pub fn new(times: Vec<f64>, samples: &[Vec<f64>]) -> Result<Self, TrajectoryError> {
+    pub fn new(times: Vec<f64>, samples: &[Vec<f64>]) -> Result<Self, CurveError> {
         if times.len() < 2 || samples.len() != times.len() {
-            return Err(TrajectoryError::TooFewSamples(
-                times.len().min(samples.len()),
-            ));
+            return Err(CurveError::TooFewSamples(times.len().min(samples.len())));
         }
         for (i, w) in times.windows(2).enumerate() {
             if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
-                return Err(TrajectoryError::NotIncreasing {
+                return Err(CurveError::NotIncreasing {
                     row: i + 1,
                     previous: w[0],
                     time: w[1],
@@ -51,13 +49,13 @@ impl SplineTrajectory {
         for j in 0..dof {
             let mut y = Vec::with_capacity(samples.len());
             for (row, s) in samples.iter().enumerate() {
-                let v = *s.get(j).ok_or(TrajectoryError::RowLength {
+                let v = *s.get(j).ok_or(CurveError::RowLength {
                     row,
                     expected: dof,
                     got: s.len(),
                 })?;
                 if !v.is_finite() {
-                    return Err(TrajectoryError::NonFiniteSample { row, joint: j });
+                    return Err(CurveError::NonFiniteSample { row, joint: j });
                 }
                 y.push(v);
             }
@@ -80,14 +78,7 @@ impl SplineTrajectory {
     }
 
     /// `q, q̇, q̈` at `t`; at a knot, `side` picks the one-sided limit of `q̈`.
-    pub(crate) fn sample(
-        &self,
-        t: f64,
-        side: Side,
-        q: &mut [f64],
-        qd: &mut [f64],
-        qdd: &mut [f64],
-    ) {
+    pub fn sample(&self, t: f64, side: Side, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         let last = self.times.len() - 1;
         let hold = |k: usize, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]| {
             for (j, s) in self.joints.iter().enumerate() {
@@ -220,11 +211,8 @@ mod tests {
     #[test]
     fn rejects_bad_times() {
         let err = SplineTrajectory::new(vec![0.0, 1.0, 1.0], &[vec![0.0], vec![1.0], vec![2.0]]);
-        assert!(matches!(
-            err,
-            Err(TrajectoryError::NotIncreasing { row: 2, .. })
-        ));
+        assert!(matches!(err, Err(CurveError::NotIncreasing { row: 2, .. })));
         let err = SplineTrajectory::new(vec![0.0], &[vec![0.0]]);
-        assert!(matches!(err, Err(TrajectoryError::TooFewSamples(1))));
+        assert!(matches!(err, Err(CurveError::TooFewSamples(1))));
     }
 }
