@@ -4,12 +4,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use edm_map::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale};
-use edm_map::render3d::{Marker3, PathOverlay3, SurfacePicture};
 use edm_map::{
-    FamilyOptions, MapSlice, SurfaceOptions, TerminalProgress, TraceOptions, compute_field2,
-    compute_field3, export, pathfile, trace_family, zero_disturbance_surface,
+    FamilyOptions, MapSlice, SurfaceOptions, TraceOptions, compute_field2, compute_field3, export,
+    pathfile, trace_family, zero_disturbance_surface,
 };
+use edm_map_render::TerminalProgress;
+use edm_map_render::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale};
+use edm_map_render::render3d::{Marker3, PathOverlay3, SurfacePicture};
 use serde_json::json;
 
 use crate::values::parse_joint_vector;
@@ -166,8 +167,8 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
             axis_units: [units[0], units[1]],
             scale: color_scale(&field),
         };
-        edm_map::render::write_png(&pic, &out("map.png"), (1100, 900))?;
-        edm_map::render::write_svg(&pic, &out("map.svg"), (1100, 900))?;
+        edm_map_render::render::write_png(&pic, &out("map.png"), (1100, 900))?;
+        edm_map_render::render::write_svg(&pic, &out("map.svg"), (1100, 900))?;
         export::write_field2_csv(&field, [&axis[0], &axis[1]], &out("field.csv"))?;
         export::write_lines_csv(&lines, [&axis[0], &axis[1]], &out("lines.csv"))?;
         let (lo, hi) = field.sigma_range();
@@ -230,7 +231,8 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
             scale: field.sigma_max_range(),
             ranges: [r[0], r[1], r[2]],
         };
-        let views = edm_map::render3d::write_views_png(&pic, &args.out, "surface", (1000, 900))?;
+        let views =
+            edm_map_render::render3d::write_views_png(&pic, &args.out, "surface", (1000, 900))?;
         export::write_json(
             &json!({
                 "model": model.name(), "axes": axis, "ranges_rad": slice.ranges(), "base_q_rad": base,

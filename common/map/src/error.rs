@@ -2,7 +2,7 @@
 
 use edm_dynamics::KernelError;
 
-/// Everything that can go wrong while computing, tracing, drawing or writing a map.
+/// Everything that can go wrong while computing, tracing or writing a map.
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
     #[error("the dynamics kernel failed: {0}")]
@@ -28,10 +28,6 @@ pub enum MapError {
          joints has rank {rank} (a surface needs rank ≤ 1 of 3)"
     )]
     NotASurface { point: Vec<f64>, rank: usize },
-    #[error("drawing failed: {0}")]
-    Plot(String),
-    #[error("font registration failed: {0}")]
-    Font(String),
     #[error("I/O error on {path}: {source}")]
     Io {
         path: String,
@@ -66,8 +62,5 @@ impl MapError {
             path: path.display().to_string(),
             source,
         }
-    }
-    pub(crate) fn plot<E: std::fmt::Debug>(e: E) -> Self {
-        MapError::Plot(format!("{e:?}"))
     }
 }

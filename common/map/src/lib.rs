@@ -7,29 +7,29 @@
 //! - [`trace`]: zero-disturbance lines as curves (adaptive Dormand–Prince, consistent
 //!   orientation), single lines and evenly spaced families.
 //! - [`surface`]: the zero-disturbance surface of a 3-joint map through a point, as a mesh.
-//! - [`render`], [`render3d`]: pictures (PNG and SVG) in the style of the paper's Figures 4/8.
-//! - [`export`]: CSV/JSON data and OBJ/PLY meshes; [`pathfile`]: joint-path CSV files.
+//! - [`export`]: CSV/JSON data and OBJ/PLY meshes; [`pathfile`]: joint-path CSV files;
+//! - [`progress`]: the progress-report trait of the long computations.
+//!
+//! Pictures and the terminal progress bar are in `edm-map-render`, so that users of the
+//! maths (the planner) do not link plotters and fonts.
 //!
 //! Units: map coordinates are joint values (rad for rotational joints, m for prismatic);
 //! σ values are rad of spacecraft rotation per rad (or m) of joint motion; directions are in
 //! map coordinates. Pictures label angles in degrees.
 
-pub mod colormap;
 pub mod error;
 pub mod export;
 pub mod field;
 pub mod local;
 pub mod pathfile;
 pub mod progress;
-pub mod render;
-pub mod render3d;
 pub mod slice;
 pub mod surface;
 pub mod trace;
 
 pub use error::MapError;
 pub use field::{Field2, Field3, compute_field2, compute_field3};
-pub use progress::{NoProgress, Progress, TerminalProgress};
+pub use progress::{NoProgress, Progress};
 pub use slice::MapSlice;
 pub use surface::{SurfaceMesh, SurfaceOptions, zero_disturbance_surface};
 

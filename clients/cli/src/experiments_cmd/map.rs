@@ -1,14 +1,14 @@
 //! Two-joint maps for the experiments, drawn by edm-map in the style of the paper's
 //! Figures 4/7c/8 (lines coloured by σmax over a pale tint, paths overlaid in
-//! `edm_map::render::PATH_COLORS` order).
+//! `edm_map_render::render::PATH_COLORS` order).
 
 use std::path::Path;
 
-use edm_map::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale, write_png};
 use edm_map::{
     FamilyOptions, Field2, MapSlice, NoProgress, TraceOptions, ZeroLine, compute_field2,
     trace_family,
 };
+use edm_map_render::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale, write_png};
 use edm_model::Model;
 
 /// The σmax field and the zero-disturbance lines of a two-joint model over its limits.

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, anyhow};
 use plotters::prelude::*;
 
-/// Colours shared by the pictures (paths in the maps use `edm_map::render::PATH_COLORS`):
+/// Colours shared by the pictures (paths in the maps use `edm_map_render::render::PATH_COLORS`):
 /// the fuel parts, and a second curve.
 pub const SECOND_CURVE: RGBColor = RGBColor(0, 150, 50);
 pub const ROTATIONAL: RGBColor = RGBColor(205, 30, 30);
@@ -40,7 +40,7 @@ pub fn grouped_bars(
     series: &[(&str, RGBColor, Vec<f64>)],
     group_notes: &[String],
 ) -> anyhow::Result<()> {
-    edm_map::render::ensure_fonts()?;
+    edm_map_render::render::ensure_fonts()?;
     let root = BitMapBackend::new(path, (900, 580)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let top = series
@@ -126,7 +126,7 @@ pub fn time_series(
     y_label: &str,
     lines: &[(&str, RGBColor, &[f64], &[f64])],
 ) -> anyhow::Result<()> {
-    edm_map::render::ensure_fonts()?;
+    edm_map_render::render::ensure_fonts()?;
     let root = BitMapBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let x_max = lines
@@ -195,7 +195,7 @@ pub struct ArmPanel {
 
 /// Panels side by side with equal, shared axes (m).
 pub fn arm_panels(path: &Path, title: &str, panels: &[ArmPanel]) -> anyhow::Result<()> {
-    edm_map::render::ensure_fonts()?;
+    edm_map_render::render::ensure_fonts()?;
     let (w, h) = (560 * panels.len().max(1) as u32, 600);
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;

@@ -101,13 +101,13 @@ pub fn run(model: &Model, out: &Path) -> anyhow::Result<RedundantStudy> {
                 model,
                 "(a) arbitrary: straight joint line",
                 &arbitrary.trajectory,
-                edm_map::render::PATH_COLORS[0],
+                edm_map_render::render::PATH_COLORS[0],
             )?,
             snapshots(
                 model,
                 "(b) zero-disturbance path",
                 &zero.trajectory,
-                edm_map::render::PATH_COLORS[1],
+                edm_map_render::render::PATH_COLORS[1],
             )?,
         ],
     )?;

@@ -109,7 +109,7 @@ fn panel(
             arm_polyline(model, pose, first)?,
             arm_polyline(model, pose, last)?,
         ],
-        arm_color: edm_map::render::PATH_COLORS[0],
+        arm_color: edm_map_render::render::PATH_COLORS[0],
         trace,
         markers: vec![
             (labels[0].to_owned(), ee_point(model, pose, first)?),

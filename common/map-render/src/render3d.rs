@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use edm_map::SurfaceMesh;
+
 use crate::colormap::sigma_color;
-use crate::error::MapError;
+use crate::error::RenderError;
 use crate::render::{PATH_COLORS, ensure_fonts};
-use crate::surface::SurfaceMesh;
 
 /// A path over the 3-D map, map coordinates (rad).
 #[derive(Debug, Clone, PartialEq)]
@@ -49,7 +50,7 @@ pub fn write_views_png(
     dir: &Path,
     stem: &str,
     size: (u32, u32),
-) -> Result<Vec<PathBuf>, MapError> {
+) -> Result<Vec<PathBuf>, RenderError> {
     ensure_fonts()?;
     let mut out = Vec::new();
     for (name, yaw, pitch) in VIEWS {
@@ -57,7 +58,7 @@ pub fn write_views_png(
         {
             let root = BitMapBackend::new(&path, size).into_drawing_area();
             draw_view(&root, pic, yaw, pitch, name)?;
-            root.present().map_err(MapError::plot)?;
+            root.present().map_err(RenderError::plot)?;
         }
         out.push(path);
     }
@@ -72,15 +73,15 @@ fn draw_view<DB: DrawingBackend>(
     yaw: f64,
     pitch: f64,
     view: &str,
-) -> Result<(), MapError> {
-    root.fill(&WHITE).map_err(MapError::plot)?;
+) -> Result<(), RenderError> {
+    root.fill(&WHITE).map_err(RenderError::plot)?;
     let r = pic.ranges;
     let d = |i: usize| (r[i].0 * DEG)..(r[i].1 * DEG);
     let mut chart = ChartBuilder::on(root)
         .caption(format!("{} ({view} view)", pic.title), ("sans-serif", 22))
         .margin(16)
         .build_cartesian_3d(d(0), d(1), d(2))
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
     chart.with_projection(|mut p| {
         p.yaw = yaw;
         p.pitch = pitch;
@@ -95,7 +96,7 @@ fn draw_view<DB: DrawingBackend>(
         .z_formatter(&|v| format!("{v:.0}"))
         .max_light_lines(3)
         .draw()
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
 
     let mesh = pic.mesh;
     let v = |i: u32| {
@@ -149,7 +150,7 @@ fn draw_view<DB: DrawingBackend>(
             RGBColor(m(col.0), m(col.1), m(col.2)).filled(),
         )
     });
-    chart.draw_series(tris).map_err(MapError::plot)?;
+    chart.draw_series(tris).map_err(RenderError::plot)?;
 
     for (k, path) in pic.paths.iter().enumerate() {
         let color = PATH_COLORS[k % PATH_COLORS.len()];
@@ -165,7 +166,7 @@ fn draw_view<DB: DrawingBackend>(
             .collect();
         chart
             .draw_series(std::iter::once(PathElement::new(pts, style)))
-            .map_err(MapError::plot)?
+            .map_err(RenderError::plot)?
             .label(path.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
     }
@@ -177,7 +178,7 @@ fn draw_view<DB: DrawingBackend>(
             + Text::new(m.label.clone(), (8, -22), font.clone().color(&BLACK));
         chart
             .draw_series(std::iter::once(e))
-            .map_err(MapError::plot)?;
+            .map_err(RenderError::plot)?;
     }
     // Axis names at the far end of each axis.
     let label = ("sans-serif", 16).into_font().color(&BLACK);
@@ -199,7 +200,7 @@ fn draw_view<DB: DrawingBackend>(
                 .into_iter()
                 .map(|(s, p)| Text::new(s, p, label.clone())),
         )
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
     if !pic.paths.is_empty() {
         chart
             .configure_series_labels()
@@ -208,7 +209,7 @@ fn draw_view<DB: DrawingBackend>(
             .label_font(("sans-serif", 15))
             .position(SeriesLabelPosition::UpperRight)
             .draw()
-            .map_err(MapError::plot)?;
+            .map_err(RenderError::plot)?;
     }
     // σmax scale note (the colours are those of the 2-D maps' colour bar).
     root.draw(&Text::new(
@@ -218,7 +219,7 @@ fn draw_view<DB: DrawingBackend>(
         (16, root.dim_in_pixel().1 as i32 - 26),
         ("sans-serif", 15).into_font(),
     ))
-    .map_err(MapError::plot)?;
+    .map_err(RenderError::plot)?;
     Ok(())
 }
 

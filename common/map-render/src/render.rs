@@ -9,13 +9,13 @@ use std::sync::OnceLock;
 use plotters::coord::{ReverseCoordTranslate, Shift};
 use plotters::prelude::*;
 
+use edm_map::{Field2, ZeroLine};
+
 use crate::colormap::{sigma_color, tint};
-use crate::error::MapError;
-use crate::field::Field2;
-use crate::trace::ZeroLine;
+use crate::error::RenderError;
 
 /// Registers the embedded DejaVu Sans as plotters' "sans-serif" (no system fontconfig).
-pub fn ensure_fonts() -> Result<(), MapError> {
+pub fn ensure_fonts() -> Result<(), RenderError> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
@@ -25,7 +25,7 @@ pub fn ensure_fonts() -> Result<(), MapError> {
         Ok(())
     })
     .clone()
-    .map_err(MapError::Font)
+    .map_err(RenderError::Font)
 }
 
 /// How an axis is labelled.
@@ -110,29 +110,29 @@ pub const PATH_COLORS: [RGBColor; 6] = [
 ];
 
 /// Writes the picture as PNG (`size` in pixels).
-pub fn write_png(pic: &MapPicture<'_>, path: &Path, size: (u32, u32)) -> Result<(), MapError> {
+pub fn write_png(pic: &MapPicture<'_>, path: &Path, size: (u32, u32)) -> Result<(), RenderError> {
     ensure_fonts()?;
     let root = BitMapBackend::new(path, size).into_drawing_area();
     draw(&root, pic, Raster::Pixels)?;
-    root.present().map_err(MapError::plot)
+    root.present().map_err(RenderError::plot)
 }
 
 /// Writes the picture as SVG (the field tint as at most 96×96 cells, to keep files small).
-pub fn write_svg(pic: &MapPicture<'_>, path: &Path, size: (u32, u32)) -> Result<(), MapError> {
+pub fn write_svg(pic: &MapPicture<'_>, path: &Path, size: (u32, u32)) -> Result<(), RenderError> {
     ensure_fonts()?;
     let root = SVGBackend::new(path, size).into_drawing_area();
     draw(&root, pic, Raster::Cells(96))?;
-    root.present().map_err(MapError::plot)
+    root.present().map_err(RenderError::plot)
 }
 
 /// Renders the PNG into memory (RGB bytes), e.g. for benchmarks.
-pub fn render_rgb(pic: &MapPicture<'_>, size: (u32, u32)) -> Result<Vec<u8>, MapError> {
+pub fn render_rgb(pic: &MapPicture<'_>, size: (u32, u32)) -> Result<Vec<u8>, RenderError> {
     ensure_fonts()?;
     let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         draw(&root, pic, Raster::Pixels)?;
-        root.present().map_err(MapError::plot)?;
+        root.present().map_err(RenderError::plot)?;
     }
     Ok(buf)
 }
@@ -150,8 +150,8 @@ fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     pic: &MapPicture<'_>,
     raster: Raster,
-) -> Result<(), MapError> {
-    root.fill(&WHITE).map_err(MapError::plot)?;
+) -> Result<(), RenderError> {
+    root.fill(&WHITE).map_err(RenderError::plot)?;
     let (w, _h) = root.dim_in_pixel();
     let bar_width = (w as f64 * 0.16).round() as u32;
     let (main, bar) = root.split_horizontally(w - bar_width);
@@ -168,7 +168,7 @@ fn draw<DB: DrawingBackend>(
         .x_label_area_size(48)
         .y_label_area_size(64)
         .build_cartesian_2d(xr.clone(), yr.clone())
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
 
     // The pale σmax tint.
     match raster {
@@ -181,7 +181,7 @@ fn draw<DB: DrawingBackend>(
                     if let Some((vx, vy)) = spec.reverse_translate((x, y)) {
                         let s = field.sigma_at([vx / sx, vy / sy]);
                         let c = tint(sigma_color(s, lo, hi), TINT);
-                        root.draw_pixel((x, y), &c).map_err(MapError::plot)?;
+                        root.draw_pixel((x, y), &c).map_err(RenderError::plot)?;
                     }
                 }
             }
@@ -203,7 +203,7 @@ fn draw<DB: DrawingBackend>(
                         tint(sigma_color(s, lo, hi), TINT).filled(),
                     )
                 });
-            chart.draw_series(cells).map_err(MapError::plot)?;
+            chart.draw_series(cells).map_err(RenderError::plot)?;
         }
     }
 
@@ -225,7 +225,7 @@ fn draw<DB: DrawingBackend>(
         .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.0}"))
         .draw()
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
 
     // Zero-disturbance lines, each segment coloured by σmax.
     let line_style = |s: f64| ShapeStyle {
@@ -244,12 +244,12 @@ fn draw<DB: DrawingBackend>(
                     line_style(0.5 * (s[0] + s[1])),
                 )
             });
-        chart.draw_series(segs).map_err(MapError::plot)?;
+        chart.draw_series(segs).map_err(RenderError::plot)?;
     }
     // A legend entry for the lines (an empty series carrying the label).
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-        .map_err(MapError::plot)?
+        .map_err(RenderError::plot)?
         .label("zero-disturbance lines (colour: σmax)")
         .legend(move |(x, y)| {
             PathElement::new(vec![(x, y), (x + 22, y)], line_style(0.5 * (lo + hi)))
@@ -265,7 +265,7 @@ fn draw<DB: DrawingBackend>(
         let pts: Vec<(f64, f64)> = path.points.iter().map(|p| (p[0] * sx, p[1] * sy)).collect();
         chart
             .draw_series(std::iter::once(PathElement::new(pts, style)))
-            .map_err(MapError::plot)?
+            .map_err(RenderError::plot)?
             .label(path.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
     }
@@ -283,7 +283,7 @@ fn draw<DB: DrawingBackend>(
             );
         chart
             .draw_series(std::iter::once(elem))
-            .map_err(MapError::plot)?;
+            .map_err(RenderError::plot)?;
     }
 
     chart
@@ -293,7 +293,7 @@ fn draw<DB: DrawingBackend>(
         .label_font(("sans-serif", 15))
         .position(SeriesLabelPosition::UpperRight)
         .draw()
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
 
     draw_colour_bar(&bar, lo, hi)
 }
@@ -303,7 +303,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     lo: f64,
     hi: f64,
-) -> Result<(), MapError> {
+) -> Result<(), RenderError> {
     let (lo_v, hi_v) = if hi > lo {
         (lo, hi)
     } else {
@@ -315,7 +315,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
         .margin_right(8)
         .y_label_area_size(90)
         .build_cartesian_2d(0.0..1.0, lo_v..hi_v)
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
     bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
@@ -330,7 +330,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
             }
         })
         .draw()
-        .map_err(MapError::plot)?;
+        .map_err(RenderError::plot)?;
     let n = 160;
     bar.draw_series((0..n).map(|k| {
         let a = lo_v + (hi_v - lo_v) * k as f64 / n as f64;
@@ -340,6 +340,6 @@ fn draw_colour_bar<DB: DrawingBackend>(
             sigma_color(0.5 * (a + b), lo, hi).filled(),
         )
     }))
-    .map_err(MapError::plot)?;
+    .map_err(RenderError::plot)?;
     Ok(())
 }
