@@ -13,14 +13,15 @@ use std::sync::{Arc, Mutex};
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
-    CallbackProgression, IpcSettings, PeriodicTimer, PublishError, RpcServeError, RpcServer,
-    StreamPublisher, StreamReceiveError, StreamSubscriber, TimerError, now_ns, shutdown_requested,
+    CallbackProgression, IpcSettings, PublishError, RpcServeError, RpcServer, StreamPublisher,
+    StreamReceiveError, StreamSubscriber, shutdown_requested,
 };
 use edm_model::Model;
 use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
     SaturationWarning, Severity, WheelCommand, WheelTelemetry,
 };
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 
 use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
@@ -44,7 +45,7 @@ pub enum ServiceError {
     #[error("answering a model-info query")]
     Serve(#[from] RpcServeError),
     #[error("making the loop real-time")]
-    Realtime(#[from] edm_ipc::RealtimeError),
+    Realtime(#[from] edm_os::RealtimeError),
     #[error(
         "busy-poll mode at a real-time priority would starve its core: use timer or on-command \
          mode with loop.realtime_priority"
@@ -221,7 +222,7 @@ pub fn run(
         if config.loop_settings.mode == LoopMode::BusyPoll {
             return Err(ServiceError::BusyPollRealtime);
         }
-        let rt = edm_ipc::enter_realtime(priority, config.loop_settings.lock_memory)?;
+        let rt = edm_os::enter_realtime(priority, config.loop_settings.lock_memory)?;
         tracing::info!(
             "loop thread at SCHED_FIFO priority {}{}",
             rt.priority,

@@ -10,11 +10,12 @@
 use std::time::Instant;
 
 use edm_ipc::{
-    CallbackProgression, IpcSettings, PeriodicTimer, PublishError, RpcServeError, StreamPublisher,
-    TimerError, now_ns, shutdown_requested,
+    CallbackProgression, IpcSettings, PublishError, RpcServeError, StreamPublisher,
+    shutdown_requested,
 };
 use edm_model::Model;
 use edm_msgs::{JointCommand, PlanRequest, PlanResponse};
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_service::{LoopWaitSet, Shell, ShellError};
 
 use crate::planning::{PlanFailure, Planner};

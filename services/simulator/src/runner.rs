@@ -16,11 +16,12 @@ use std::collections::VecDeque;
 use std::path::PathBuf;
 
 use edm_ipc::{
-    IpcSettings, PeriodicTimer, PublishError, ShutdownError, StreamPublisher, StreamReceiveError,
-    StreamSubscriber, TimerError, now_ns, shutdown_requested, shutdown_waker,
+    IpcSettings, PublishError, ShutdownError, StreamPublisher, StreamReceiveError,
+    StreamSubscriber, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
 use edm_msgs::{Event, EventCode, JointCommand, Severity, SimState, WheelCommand, WheelTelemetry};
+use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_service::{ServiceLoop, Shell, ShellError};
 use edm_simulation::{SimConfig, SimError};
 use serde::Serialize;
@@ -28,7 +29,7 @@ use serde::Serialize;
 use crate::core::{CoreError, CoreOptions, SimCore};
 use crate::events::{FAILED_STEP, Occurrence};
 use crate::stats::{RunStats, RunSummary};
-use crate::wait::{WaitError, Woke, raw_fd, wait_readable};
+use edm_os::{WaitError, Woke, raw_fd, wait_readable};
 
 /// Joint commands queued inside the process in lockstep (beyond the stream's own 32).
 pub const LOCKSTEP_QUEUE: usize = 256;

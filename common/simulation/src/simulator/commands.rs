@@ -9,7 +9,8 @@ use crate::config::ArmMode;
 use crate::error::SimError;
 use crate::motion::{ArmMotion, JointCommand};
 use crate::plant::Layout;
-use crate::trajectory::{Side, Trajectory};
+use crate::trajectory::Trajectory;
+use edm_numeric::Side;
 
 impl Simulator {
     fn check_joint_vector(&self, what: &'static str, v: &[f64]) -> Result<(), SimError> {

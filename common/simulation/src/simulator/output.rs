@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use super::{Simulator, quat_of};
 use crate::config::ArmMode;
 use crate::plant::Layout;
-use crate::trajectory::Side;
+use edm_numeric::Side;
 
 impl Simulator {
     pub(super) fn publish(&mut self, t: f64) {

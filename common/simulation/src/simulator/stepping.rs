@@ -9,7 +9,7 @@ use crate::config::{ArmMode, Feedforward};
 use crate::error::SimError;
 use crate::motion::ArmMotion;
 use crate::plant::{ArmDrive, Layout};
-use crate::trajectory::Side;
+use edm_numeric::Side;
 
 impl Simulator {
     /// Advances one step of `integrator.step_s`.
