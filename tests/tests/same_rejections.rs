@@ -45,7 +45,7 @@ fn service_config() -> String {
 }
 
 fn command(seq: u64, q: [f64; 3], qd: [f64; 3], qdd: [f64; 3]) -> JointCommand {
-    JointCommand::new(seq, edm_ipc::now_ns(), &q, &qd, &qdd).unwrap()
+    JointCommand::new(seq, edm_os::now_ns(), &q, &qd, &qdd).unwrap()
 }
 
 fn rest(seq: u64) -> JointCommand {

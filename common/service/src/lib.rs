@@ -39,7 +39,7 @@
 //! let events = shell.open(|bus| bus.publisher::<Event>())?;
 //! shell.start_janitor(edm_service::DEFAULT_DEAD_NODE_CLEANUP_NS, |_| {})?;
 //! let mut state = Recorder { shell: &mut shell, events };
-//! edm_service::announce_start(&mut state, edm_ipc::now_ns(), 0.0);
+//! edm_service::announce_start(&mut state, edm_os::now_ns(), 0.0);
 //! let result = Ok(()); // the loop, until edm_ipc::shutdown_requested()
 //! edm_service::shut_down(&mut state, result)?;
 //! # Ok(())

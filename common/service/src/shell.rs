@@ -5,8 +5,9 @@
 use std::time::Duration;
 
 use edm_bus::{Bus, BusError};
-use edm_ipc::{DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent, now_ns};
+use edm_ipc::{DeadNodeJanitor, IpcNode, IpcSettings, JanitorEvent};
 use edm_msgs::{EventCode, Occurrence, Severity};
+use edm_os::now_ns;
 
 use crate::error::ShellError;
 
