@@ -36,6 +36,9 @@ const MAX_SWEEPS: usize = 60;
 /// and the sweeps never stop.
 const ORTHOGONALITY: f64 = 8.0 * f64::EPSILON;
 
+/// `|tan 2θ|` below which a rotation is computed by its series (see the Jacobi loop).
+const SMALL_ANGLE: f64 = 1e-4;
+
 /// Buffers and results of the decomposition.
 #[derive(Debug, Clone)]
 pub(crate) struct SvdWorkspace {
@@ -119,6 +122,17 @@ impl SvdWorkspace {
                 row[c] = self.qr[(j, c)];
             }
         }
+        // The part of Ker(Z2) the QR alone gives, Q e_j for j ≥ k, into the first n − k
+        // columns (moved right below if the rank is short). Computed before the Jacobi step,
+        // which does not need it: the Jacobi rotations are a chain of square roots and
+        // divisions with little else to do, and this independent work fills the gaps.
+        trailing_q_columns::<F>(
+            self.qr.as_slice(),
+            n,
+            k,
+            &self.betas,
+            &mut self.null.as_mut_slice()[..(n - k) * n],
+        );
         let mut v = [[0.0; 3]; 3];
         for (j, col) in v.iter_mut().enumerate() {
             col[j] = 1.0;
@@ -139,8 +153,9 @@ impl SvdWorkspace {
                 self.v[(r, dst)] = v[src][r];
             }
             if s > 0.0 {
+                let inv = 1.0 / s;
                 for c in 0..3 {
-                    self.left[(perm[c], dst)] = rows[src][c] / s;
+                    self.left[(perm[c], dst)] = rows[src][c] * inv;
                 }
             }
         }
@@ -158,18 +173,16 @@ impl SvdWorkspace {
 
         // Ker(Z2): joint-space directions of the zero singular values, then Q e_j, j ≥ k.
         let inside = k - rank;
-        for (col, t) in (rank..k).enumerate() {
-            let mut x = core::mem::take(&mut self.null);
-            self.q_times_v_column::<F>(t, &mut x.as_mut_slice()[col * n..(col + 1) * n]);
-            self.null = x;
+        if inside > 0 {
+            self.null
+                .as_mut_slice()
+                .copy_within(..(n - k) * n, inside * n);
+            for (col, t) in (rank..k).enumerate() {
+                let mut x = core::mem::take(&mut self.null);
+                self.q_times_v_column::<F>(t, &mut x.as_mut_slice()[col * n..(col + 1) * n]);
+                self.null = x;
+            }
         }
-        trailing_q_columns::<F>(
-            self.qr.as_slice(),
-            n,
-            k,
-            &self.betas,
-            &mut self.null.as_mut_slice()[inside * n..(n - rank) * n],
-        );
         Ok(())
     }
 }
@@ -319,11 +332,34 @@ fn jacobi_orthogonalize_columns<F: Fma>(
             if gamma * gamma <= ORTHOGONALITY * ORTHOGONALITY * alpha * beta {
                 continue;
             }
+            let d = beta - alpha;
+            let g = 2.0 * gamma;
+            let (c, s) = if g.abs() <= SMALL_ANGLE * d.abs() {
+                // Small angle, tan 2θ = τ = g / d with |τ| ≤ 1e-4: the series
+                // tan θ = τ/2 (1 − τ²/4) and cos θ = 1 − tan²θ / 2 are exact to ~1e-17
+                // relative (the next terms are τ⁴/8 and 3 tan⁴θ / 8), and c² + s² = 1 to
+                // ~5e-18. One division instead of two square roots and a division; the
+                // sweeps after the first are made of such rotations.
+                let tau = g / d;
+                let t = 0.5 * tau * F::madd(-0.25 * tau, tau, 1.0);
+                let c = F::madd(-0.5 * t, t, 1.0);
+                (c, c * t)
+            } else {
+                // With r = √(d² + g²) and x = r + |d|: cos θ = x / √(2 r x) and
+                // sin θ = sign(d) g / √(2 r x) (so cos² + sin² = (x² + g²) / (2 r x) = 1,
+                // and tan θ = sign(d) g / (|d| + r) is Rutishauser's small root,
+                // |θ| ≤ π/4). Two square roots and one division on the latency-bound chain
+                // instead of the textbook's two and three; no cancellation (x ≥ r > 0).
+                let r = F::madd(d, d, g * g).sqrt();
+                let x = r + d.abs();
+                let scale = 1.0 / (2.0 * r * x).sqrt();
+                if !(scale.is_finite() && scale > 0.0) {
+                    // d² + g² under- or overflowed: columns far outside any physical scale.
+                    continue;
+                }
+                (x * scale, g * scale * d.signum())
+            };
             rotated = true;
-            let zeta = (beta - alpha) / (2.0 * gamma);
-            let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-            let c = 1.0 / (1.0 + t * t).sqrt();
-            let s = c * t;
             rotate(w, p, q, c, s);
             rotate(v, p, q, c, s);
         }
