@@ -1,17 +1,17 @@
 //! `Z = −A⁻¹B` and `Z2`.
 //!
 //! `A = [[m·I, −[h]×], [[h]×, J]]` (h = m·c the first moment, J the rotational inertia about
-//! the spacecraft origin), so its Cholesky factorisation splits in two: the linear block is
+//! the spacecraft origin), so its block factorisation splits in two: the linear block is
 //! `m·I` and the angular block is the Schur complement `S = J − m([c]ᵀ[c])`, the system
 //! inertia about its centre of mass. Solving by blocks:
 //! `Z2 = −S⁻¹ (B_ω − c × B_v)` and `Z1 = −B_v/m + c × Z2` (column by column).
-//! This is exactly the block Cholesky solve of `A Z = −B`, with a 3×3 Cholesky of `S` instead
-//! of a 6×6 one (the tests check it against a full 6×6 Cholesky).
+//! This is exactly the block solve of `A Z = −B`, with the 3×3 `S` inverted instead of a 6×6
+//! factorisation (the tests check it against a full 6×6 Cholesky).
 
 use edm_model::Model;
 use nalgebra::{Matrix3, Vector3};
 
-use crate::arith::{Fma, Fused, Separate, axpy, cross};
+use crate::arith::{Fma, Fused, Separate, axpy, cross, mv};
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_unchecked;
 use crate::momentum::momentum_blocks_unchecked;
@@ -51,7 +51,7 @@ pub(crate) fn disturbance_matrix_unchecked<F: Fma>(ws: &mut Workspace) -> Result
     let s = root.rot_origin - m * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
     ws.schur = s;
     ws.system_com_b = c;
-    let chol = Cholesky3::new(&s).ok_or(KernelError::InertiaNotPositiveDefinite)?;
+    let inverse = SymmetricInverse3::new(&s).ok_or(KernelError::InertiaNotPositiveDefinite)?;
     let (b, z, kk) = (ws.b.as_slice(), ws.z.as_mut_slice(), ws.k.as_mut_slice());
     for ((bc, zc), kc) in b
         .chunks_exact(6)
@@ -61,7 +61,7 @@ pub(crate) fn disturbance_matrix_unchecked<F: Fma>(ws: &mut Workspace) -> Result
         let bv = Vector3::new(bc[0], bc[1], bc[2]);
         let bw = Vector3::new(bc[3], bc[4], bc[5]);
         let k = bw - cross::<F>(&c, &bv);
-        let z2 = -chol.solve::<F>(&k);
+        let z2 = -inverse.apply::<F>(&k);
         let z1 = axpy::<F>(-1.0 / m, &bv, &cross::<F>(&c, &z2));
         kc.copy_from_slice(k.as_slice());
         zc[..3].copy_from_slice(z1.as_slice());
@@ -70,52 +70,81 @@ pub(crate) fn disturbance_matrix_unchecked<F: Fma>(ws: &mut Workspace) -> Result
     Ok(())
 }
 
-/// The Cholesky factor `S = L Lᵀ` of a symmetric positive-definite 3×3 matrix, with the
-/// reciprocals of its diagonal.
+/// The inverse of a symmetric positive-definite 3×3 matrix, by its adjugate.
 ///
-/// Hand-written because it is on the per-cycle path: nalgebra's generic factorisation is an
-/// out-of-line call and its solve divides by the diagonal for every right-hand side (six
-/// divisions per joint); here the three reciprocals are taken once and each of the n solves
-/// is multiplications and adds only. The tests compare it with nalgebra's.
+/// Hand-written because it is on the per-cycle path: a Cholesky factorisation is a chain of
+/// three square roots and three divisions, each waiting for the one before (≈ 40 ns), and
+/// each of the n solves then another chain of substitutions. Here the six cofactors are
+/// independent products, one division gives `1 / det`, and each solve is a matrix-vector
+/// product whose three rows run side by side. For the well-conditioned system inertia the
+/// forward error is of the same order, `κ(S) ε` (the tests compare it with nalgebra's
+/// Cholesky solve). Positive definiteness is checked by Sylvester's criterion on the same
+/// cofactors: `S₀₀ > 0`, the leading 2×2 minor `> 0`, `det S > 0`.
 #[derive(Debug, Clone, Copy)]
-struct Cholesky3 {
-    /// strictly lower part of L: l10, l20, l21
-    l10: f64,
-    l20: f64,
-    l21: f64,
-    /// 1 / L_ii
-    inv_diag: [f64; 3],
+struct SymmetricInverse3 {
+    /// `S⁻¹`, both triangles.
+    inv: Matrix3<f64>,
 }
 
-impl Cholesky3 {
+impl SymmetricInverse3 {
     /// `None` when `s` is not positive definite (or not finite); reads the lower triangle.
     #[inline(always)]
-    fn new(s: &Matrix3<f64>) -> Option<Cholesky3> {
-        let pivot = |d: f64| (d > 0.0 && d.is_finite()).then(|| 1.0 / d.sqrt());
-        let r0 = pivot(s[(0, 0)])?;
-        let (l10, l20) = (s[(1, 0)] * r0, s[(2, 0)] * r0);
-        let r1 = pivot(s[(1, 1)] - l10 * l10)?;
-        let l21 = (s[(2, 1)] - l20 * l10) * r1;
-        let r2 = pivot(s[(2, 2)] - l20 * l20 - l21 * l21)?;
-        Some(Cholesky3 {
-            l10,
-            l20,
-            l21,
-            inv_diag: [r0, r1, r2],
-        })
+    fn new(s: &Matrix3<f64>) -> Option<SymmetricInverse3> {
+        match Self::unscaled(s) {
+            Some(inverse) => Some(inverse),
+            None => Self::scaled(s),
+        }
     }
 
-    /// `S⁻¹ b` by forward and back substitution.
+    /// The cofactors divided by the determinant, or `None` if that is not a finite positive
+    /// definite inverse (also when the determinant over- or underflows).
     #[inline(always)]
-    fn solve<F: Fma>(&self, b: &Vector3<f64>) -> Vector3<f64> {
-        let [r0, r1, r2] = self.inv_diag;
-        let y0 = b.x * r0;
-        let y1 = F::madd(-self.l10, y0, b.y) * r1;
-        let y2 = F::madd(-self.l21, y1, F::madd(-self.l20, y0, b.z)) * r2;
-        let x2 = y2 * r2;
-        let x1 = F::madd(-self.l21, x2, y1) * r1;
-        let x0 = F::madd(-self.l20, x2, F::madd(-self.l10, x1, y0)) * r0;
-        Vector3::new(x0, x1, x2)
+    fn unscaled(s: &Matrix3<f64>) -> Option<SymmetricInverse3> {
+        let (a, b, c) = (s[(0, 0)], s[(1, 0)], s[(2, 0)]);
+        let (d, e, f) = (s[(1, 1)], s[(2, 1)], s[(2, 2)]);
+        let c00 = d * f - e * e;
+        let c01 = c * e - b * f;
+        let c02 = b * e - c * d;
+        let c11 = a * f - c * c;
+        let c12 = b * c - a * e;
+        let c22 = a * d - b * b;
+        let det = a * c00 + b * c01 + c * c02;
+        let r = 1.0 / det;
+        let definite = a > 0.0 && c22 > 0.0 && det > 0.0 && r.is_finite() && r > 0.0;
+        let inv = Matrix3::new(
+            c00 * r,
+            c01 * r,
+            c02 * r,
+            c01 * r,
+            c11 * r,
+            c12 * r,
+            c02 * r,
+            c12 * r,
+            c22 * r,
+        );
+        (definite && inv.iter().all(|x| x.is_finite())).then_some(SymmetricInverse3 { inv })
+    }
+
+    /// Out of the per-cycle path: `s` scaled to unit trace first, so a positive-definite
+    /// matrix whose determinant over- or underflows (entries beyond ~1e±100) is still inverted.
+    #[cold]
+    #[inline(never)]
+    fn scaled(s: &Matrix3<f64>) -> Option<SymmetricInverse3> {
+        let trace = s[(0, 0)] + s[(1, 1)] + s[(2, 2)];
+        if !(trace.is_finite() && trace > 0.0) {
+            return None;
+        }
+        let unit = Self::unscaled(&(s / trace))?;
+        let inv = unit.inv / trace;
+        inv.iter()
+            .all(|x| x.is_finite())
+            .then_some(SymmetricInverse3 { inv })
+    }
+
+    /// `S⁻¹ b`.
+    #[inline(always)]
+    fn apply<F: Fma>(&self, b: &Vector3<f64>) -> Vector3<f64> {
+        mv::<F>(&self.inv, b)
     }
 }
 
@@ -124,18 +153,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_hand_written_cholesky_solves_like_nalgebras() {
+    fn the_adjugate_inverse_solves_like_nalgebras_cholesky() {
         let m = Matrix3::new(0.9, 0.2, -0.4, 1.3, -0.7, 0.5, 0.1, 0.6, 1.1);
         let s = m * m.transpose() + Matrix3::identity() * 0.05;
         let b = Vector3::new(0.3, -1.7, 2.2);
         let want = s.cholesky().expect("positive definite").solve(&b);
         for got in [
-            Cholesky3::new(&s)
+            SymmetricInverse3::new(&s)
                 .expect("positive definite")
-                .solve::<Separate>(&b),
-            Cholesky3::new(&s)
+                .apply::<Separate>(&b),
+            SymmetricInverse3::new(&s)
                 .expect("positive definite")
-                .solve::<Fused>(&b),
+                .apply::<Fused>(&b),
         ] {
             assert!(
                 (got - want).norm() <= 1e-13 * want.norm(),
@@ -146,12 +175,37 @@ mod tests {
     }
 
     #[test]
-    fn the_hand_written_cholesky_refuses_what_is_not_positive_definite() {
+    fn the_adjugate_inverse_holds_at_scales_where_the_determinant_overflows() {
+        let m = Matrix3::new(0.9, 0.2, -0.4, 1.3, -0.7, 0.5, 0.1, 0.6, 1.1);
+        let s = m * m.transpose() + Matrix3::identity() * 0.05;
+        let b = Vector3::new(0.3, -1.7, 2.2);
+        for scale in [1e-120, 1e120, 1e300] {
+            let got = SymmetricInverse3::new(&(s * scale))
+                .expect("positive definite")
+                .apply::<Fused>(&b);
+            let want = s.cholesky().expect("positive definite").solve(&b) / scale;
+            assert!((got - want).norm() <= 1e-13 * want.norm(), "{scale:e}");
+        }
+    }
+
+    #[test]
+    fn the_adjugate_inverse_refuses_what_is_not_positive_definite() {
         let indefinite = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
         let singular = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         let not_finite = Matrix3::identity() * f64::NAN;
-        for s in [indefinite, singular, not_finite, Matrix3::zeros()] {
-            assert!(Cholesky3::new(&s).is_none(), "{s}");
+        // −I has a positive leading 2×2 minor (Sylvester's first test catches it);
+        // diag(1, 1, −1) a positive 2×2 minor and a negative determinant.
+        let negative = -Matrix3::identity();
+        let last_negative = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0);
+        for s in [
+            indefinite,
+            singular,
+            not_finite,
+            Matrix3::zeros(),
+            negative,
+            last_negative,
+        ] {
+            assert!(SymmetricInverse3::new(&s).is_none(), "{s}");
         }
     }
 }
