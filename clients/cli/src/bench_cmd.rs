@@ -1,22 +1,28 @@
-//! `edm bench kernel`: the per-cycle evaluation timed in-process; `edm bench latency`
+//! `edm bench kernel`: the kernel's entry points timed in-process; `edm bench latency`
 //! (in [`crate::bench_latency`]): a running service measured over shared memory.
 
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
-use edm_dynamics::{JointState, Workspace, evaluate};
+use edm_dynamics::{
+    JointState, KernelError, Workspace, crba::mass_matrix, disturbance::disturbance_matrix,
+    evaluate, rnea::bias_forces,
+};
+use edm_model::Model;
 use serde_json::json;
 
 use crate::Format;
 
 #[derive(Debug, Subcommand)]
 pub(crate) enum BenchCommand {
-    /// Time the per-cycle kernel evaluation (A, B, Z2, SVD, null basis, wheel terms).
+    /// Time the kernel: the per-cycle evaluation (A, B, Z2, SVD, null basis, wheel terms) and,
+    /// as stages to compare with other libraries, Z alone, the full H and the bias.
     ///
-    /// Runs a warm-up, then times each evaluation separately on varying joint states
-    /// (a smooth sweep, so branch predictors see realistic input) and prints the median and
-    /// the 99th percentile. Build with --release for meaningful numbers.
+    /// For each stage: a warm-up, then each call timed separately on varying joint states
+    /// (a smooth sweep, so branch predictors see realistic input); prints the median and the
+    /// tails. Build with --release for meaningful numbers; a few hundred iterations make a
+    /// smoke run.
     Kernel(KernelArgs),
     /// Command-to-report latency of a running disturbance service (start it first, e.g.
     /// `edm-disturbance --prefix bench --mode on-command`).
@@ -27,10 +33,10 @@ pub(crate) enum BenchCommand {
 pub(crate) struct KernelArgs {
     #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
     model: String,
-    /// Timed evaluations.
+    /// Timed calls per stage.
     #[arg(long, default_value_t = 200_000)]
     iterations: usize,
-    /// Untimed evaluations first.
+    /// Untimed calls per stage first.
     #[arg(long, default_value_t = 20_000)]
     warmup: usize,
     #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -44,83 +50,137 @@ pub(crate) fn run(command: BenchCommand) -> anyhow::Result<()> {
     }
 }
 
+/// What `edm bench kernel` times, in this order.
+const STAGES: [(&str, &str); 4] = [
+    (
+        "cycle",
+        "evaluate: A, B, Z, SVD of Z2, rank, null basis, wheel terms",
+    ),
+    (
+        "z",
+        "disturbance_matrix: forward kinematics, A, B, Z = -A^-1 B",
+    ),
+    ("mass_matrix", "crba::mass_matrix: the full (6+n)x(6+n) H"),
+    ("bias", "rnea::bias_forces: C(q, nu) nu, zero acceleration"),
+];
+
+/// The median and tails of one stage's per-call times (ns).
+#[derive(Debug, Clone, Copy)]
+struct Timing {
+    median: u64,
+    p99: u64,
+    p999: u64,
+    max: u64,
+}
+
+/// The joint state of sample `k`: a smooth sweep (rad, rad/s, rad/s²).
+fn set_state(k: usize, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+    let t = k as f64 * 1e-3;
+    for j in 0..q.len() {
+        let w = 0.5 + 0.1 * j as f64;
+        q[j] = 0.8 * (w * t + j as f64).sin();
+        qd[j] = 0.8 * w * (w * t + j as f64).cos();
+        qdd[j] = -0.8 * w * w * (w * t + j as f64).sin();
+    }
+}
+
+/// Times `stage` (one of [`STAGES`]) on the sweep: `warmup` untimed calls, then `iterations`
+/// calls timed one by one.
+fn time_stage(
+    model: &Model,
+    stage: &str,
+    iterations: usize,
+    warmup: usize,
+) -> anyhow::Result<Timing> {
+    let n = model.dof();
+    let mut ws = Workspace::new(model);
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    // ν = [v, ω, q̇] for the bias: a slowly moving spacecraft and the sweep's joint rates.
+    let mut nu = vec![0.0; 6 + n];
+    nu[..6].copy_from_slice(&[0.01, -0.02, 0.03, 0.02, -0.01, 0.015]);
+    let call = |ws: &mut Workspace, q: &[f64], qd: &[f64], qdd: &[f64], nu: &mut [f64]| match stage
+    {
+        "cycle" => evaluate(model, ws, JointState { q, qd, qdd }),
+        "z" => disturbance_matrix(model, ws, q),
+        "mass_matrix" => mass_matrix(model, ws, q),
+        _ => {
+            nu[6..].copy_from_slice(qd);
+            bias_forces(model, ws, q, nu)
+        }
+    };
+    let context = || format!("kernel stage {stage}");
+    for k in 0..warmup {
+        set_state(k, &mut q, &mut qd, &mut qdd);
+        call(&mut ws, &q, &qd, &qdd, &mut nu).with_context(context)?;
+    }
+    let mut samples = vec![0u64; iterations];
+    for (k, sample) in samples.iter_mut().enumerate() {
+        set_state(k, &mut q, &mut qd, &mut qdd);
+        let start = Instant::now();
+        let r: Result<(), KernelError> = call(&mut ws, &q, &qd, &qdd, &mut nu);
+        *sample = start.elapsed().as_nanos() as u64;
+        r.with_context(context)?;
+    }
+    samples.sort_unstable();
+    let pick = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize];
+    Ok(Timing {
+        median: pick(0.5),
+        p99: pick(0.99),
+        p999: pick(0.999),
+        max: samples[samples.len() - 1],
+    })
+}
+
 fn kernel(args: &KernelArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.iterations > 0, "--iterations must be positive");
     let model = crate::load_model(&args.model)?;
     let n = model.dof();
-    let mut ws = Workspace::new(&model);
-    let mut q = vec![0.0; n];
-    let mut qd = vec![0.0; n];
-    let mut qdd = vec![0.0; n];
-    let set_state = |k: usize, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]| {
-        let t = k as f64 * 1e-3;
-        for j in 0..n {
-            let w = 0.5 + 0.1 * j as f64;
-            q[j] = 0.8 * (w * t + j as f64).sin();
-            qd[j] = 0.8 * w * (w * t + j as f64).cos();
-            qdd[j] = -0.8 * w * w * (w * t + j as f64).sin();
-        }
-    };
-    for k in 0..args.warmup {
-        set_state(k, &mut q, &mut qd, &mut qdd);
-        evaluate(
-            &model,
-            &mut ws,
-            JointState {
-                q: &q,
-                qd: &qd,
-                qdd: &qdd,
-            },
-        )
-        .context("kernel evaluation")?;
+    let mut timings = Vec::with_capacity(STAGES.len());
+    for (stage, _) in STAGES {
+        timings.push(time_stage(&model, stage, args.iterations, args.warmup)?);
     }
-    let mut samples = vec![0u64; args.iterations];
-    for (k, sample) in samples.iter_mut().enumerate() {
-        set_state(k, &mut q, &mut qd, &mut qdd);
-        let start = Instant::now();
-        let r = evaluate(
-            &model,
-            &mut ws,
-            JointState {
-                q: &q,
-                qd: &qd,
-                qdd: &qdd,
-            },
-        );
-        *sample = start.elapsed().as_nanos() as u64;
-        r.context("kernel evaluation")?;
-    }
-    samples.sort_unstable();
-    let pick = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize];
-    let (median, p99, p999, max) = (
-        pick(0.5),
-        pick(0.99),
-        pick(0.999),
-        samples[samples.len() - 1],
-    );
     let profile = if cfg!(debug_assertions) {
         "debug"
     } else {
         "release"
     };
     match args.format {
-        Format::Json => println!(
-            "{}",
-            json!({
-                "model": model.name(), "dof": n, "iterations": args.iterations,
-                "median_ns": median, "p99_ns": p99, "p999_ns": p999, "max_ns": max,
-                "build": profile,
-            })
-        ),
+        Format::Json => {
+            let stages: serde_json::Map<String, serde_json::Value> = STAGES
+                .iter()
+                .zip(&timings)
+                .map(|((stage, what), t)| {
+                    let v = json!({
+                        "median_ns": t.median, "p99_ns": t.p99, "p999_ns": t.p999,
+                        "max_ns": t.max, "description": what,
+                    });
+                    (stage.to_string(), v)
+                })
+                .collect();
+            let cycle = timings[0];
+            // The top-level figures are the per-cycle evaluation's (as before the stages).
+            println!(
+                "{}",
+                json!({
+                    "model": model.name(), "dof": n, "iterations": args.iterations,
+                    "median_ns": cycle.median, "p99_ns": cycle.p99, "p999_ns": cycle.p999,
+                    "max_ns": cycle.max, "build": profile, "stages": stages,
+                })
+            )
+        }
         Format::Text => {
             println!(
-                "kernel evaluation, model {} (n = {n}), {} iterations, {profile} build",
+                "kernel, model {} (n = {n}), {} iterations per stage, {profile} build \
+                 (each time includes ~20 ns of clock reads)",
                 model.name(),
                 args.iterations
             );
-            println!(
-                "  median {median} ns, p99 {p99} ns, p99.9 {p999} ns, max {max} ns (each includes ~20 ns of clock reads)"
-            );
+            for ((stage, what), t) in STAGES.iter().zip(&timings) {
+                println!(
+                    "  {stage:<12} median {:>6} ns, p99 {:>6} ns, p99.9 {:>6} ns, max {:>9} ns  ({what})",
+                    t.median, t.p99, t.p999, t.max
+                );
+            }
         }
     }
     Ok(())
