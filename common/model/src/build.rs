@@ -5,9 +5,10 @@ use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Isometry3, Unit};
 
-use crate::description::{Description, JointDescription, JointType, LinkDescription};
+use crate::checks::{check_composite_inertia, check_joint, check_link};
+use crate::description::{Description, JointType};
 use crate::error::{Location, ModelError, Problem};
-use crate::inertia::{RigidInertia, check_rigid_body, is_positive_definite};
+use crate::inertia::{RigidInertia, balanced, is_positive_definite};
 use crate::model::{Body, Frame, Joint, JointKind, JointLimits, Model, SPACECRAFT};
 
 /// A validated model and what the caller should tell the user about it.
@@ -17,24 +18,7 @@ pub struct BuildOutput {
     pub warnings: Vec<ModelWarning>,
 }
 
-/// Things that load but deserve a word.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ModelWarning {
-    /// A `<mimic>` joint is loaded as an independent joint (as Pinocchio does by default).
-    MimicLoadedAsIndependent { at: Location, mimics: String },
-}
-
-impl std::fmt::Display for ModelWarning {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ModelWarning::MimicLoadedAsIndependent { at, mimics } => write!(
-                f,
-                "{at}: mimics joint '{mimics}'; loaded as an independent joint (command it \
-                 yourself, or the disturbance of its motion is not accounted for)"
-            ),
-        }
-    }
-}
+pub use crate::warning::{LoadOptions, MAX_LINKS, MAX_MOVABLE_JOINTS, ModelWarning};
 
 fn invalid(at: &Location, problem: Problem) -> ModelError {
     ModelError::Invalid {
@@ -50,8 +34,13 @@ struct Placed {
     placement: Isometry3<f64>,
 }
 
-/// Validates a description and builds the model.
+/// Validates a description and builds the model (default [`LoadOptions`]).
 pub fn build_model(d: &Description) -> Result<BuildOutput, ModelError> {
+    build_model_with(d, &LoadOptions::default())
+}
+
+/// Validates a description and builds the model.
+pub fn build_model_with(d: &Description, options: &LoadOptions) -> Result<BuildOutput, ModelError> {
     let model_at = Location {
         file: d.file.clone(),
         element: format!("model '{}'", d.name),
@@ -60,9 +49,34 @@ pub fn build_model(d: &Description) -> Result<BuildOutput, ModelError> {
     if d.links.is_empty() {
         return Err(invalid(&model_at, Problem::Empty));
     }
+    if d.links.len() > MAX_LINKS {
+        return Err(invalid(
+            &model_at,
+            Problem::TooMany {
+                what: "links",
+                count: d.links.len(),
+                limit: MAX_LINKS,
+            },
+        ));
+    }
+    let movable = d
+        .joints
+        .iter()
+        .filter(|j| j.joint_type != JointType::Fixed)
+        .count();
+    if movable > MAX_MOVABLE_JOINTS {
+        return Err(invalid(
+            &model_at,
+            Problem::TooMany {
+                what: "movable joints",
+                count: movable,
+                limit: MAX_MOVABLE_JOINTS,
+            },
+        ));
+    }
 
     let link_index = index_unique(d.links.iter().map(|l| (&l.name, &l.at)))?;
-    index_unique(d.joints.iter().map(|j| (&j.name, &j.at)))?;
+    let joint_index = index_unique(d.joints.iter().map(|j| (&j.name, &j.at)))?;
     {
         // Frame names share one namespace with link names.
         let names = d
@@ -78,8 +92,28 @@ pub fn build_model(d: &Description) -> Result<BuildOutput, ModelError> {
     let children = children_of(d, &link_index);
     check_reachable(d, root, &children, &link_index)?;
 
-    for link in &d.links {
-        check_link(link)?;
+    let mut warnings = Vec::new();
+    let mut repaired: HashMap<usize, nalgebra::Matrix3<f64>> = HashMap::new();
+    for (li, link) in d.links.iter().enumerate() {
+        if let Some(issue) = check_link(link)? {
+            let fix = if options.balance_inertia {
+                let inertia = link.inertial.as_ref().map(|i| i.inertia);
+                match inertia.as_ref().and_then(balanced) {
+                    Some(b) => Some(b),
+                    None => return Err(invalid(&link.at, Problem::ImpossibleInertia(issue))),
+                }
+            } else {
+                None
+            };
+            warnings.push(ModelWarning::ImpossibleInertia {
+                at: link.at.clone(),
+                issue,
+                balanced: fix.is_some(),
+            });
+            if let Some(fix) = fix {
+                repaired.insert(li, fix);
+            }
+        }
     }
     for joint in &d.joints {
         check_joint(joint)?;
@@ -96,14 +130,9 @@ pub fn build_model(d: &Description) -> Result<BuildOutput, ModelError> {
         joints: Vec::new(),
         placed: vec![None; d.links.len()],
         link_index: &link_index,
+        repaired: &repaired,
     };
-    builder.visit(
-        root,
-        Placed {
-            body: SPACECRAFT,
-            placement: Isometry3::identity(),
-        },
-    );
+    builder.walk(root);
     let TreeBuilder {
         bodies,
         joints,
@@ -174,18 +203,24 @@ pub fn build_model(d: &Description) -> Result<BuildOutput, ModelError> {
         subtree_end[p] = subtree_end[p].max(subtree_end[i]);
     }
 
-    let warnings = d
-        .joints
-        .iter()
-        .filter_map(|j| {
-            j.mimic
-                .as_ref()
-                .map(|m| ModelWarning::MimicLoadedAsIndependent {
-                    at: j.at.clone(),
-                    mimics: m.clone(),
-                })
+    warnings.extend(check_composite_inertia(&bodies, &joints, d, &joint_index));
+
+    warnings.extend(d.joints.iter().filter_map(|j| {
+        j.mimic.as_ref().map(|m| {
+            let at = j.at.clone();
+            let mimics = m.clone();
+            if joint_index.contains_key(m.as_str()) {
+                ModelWarning::MimicLoadedAsIndependent { at, mimics }
+            } else {
+                ModelWarning::MimicOfUnknownJoint { at, mimics }
+            }
         })
-        .collect();
+    }));
+    if options.strict
+        && let Some(w) = warnings.iter().find(|w| !w.is_repair())
+    {
+        return Err(w.to_error());
+    }
 
     Ok(BuildOutput {
         model: Model {
@@ -309,171 +344,117 @@ fn check_reachable(
     Ok(())
 }
 
-fn check_link(link: &LinkDescription) -> Result<(), ModelError> {
-    let Some(inertial) = &link.inertial else {
-        return Ok(());
-    };
-    let finite_origin = inertial
-        .origin
-        .translation
-        .vector
-        .iter()
-        .all(|x| x.is_finite())
-        && inertial
-            .origin
-            .rotation
-            .coords
-            .iter()
-            .all(|x| x.is_finite());
-    if !finite_origin {
-        return Err(invalid(
-            &link.at,
-            Problem::NonFinite {
-                what: "centre of mass or inertia orientation".into(),
-            },
-        ));
-    }
-    check_rigid_body(inertial.mass, &inertial.inertia).map_err(|p| invalid(&link.at, p))
-}
-
-fn check_joint(joint: &JointDescription) -> Result<(), ModelError> {
-    let finite_origin = joint
-        .origin
-        .translation
-        .vector
-        .iter()
-        .all(|x| x.is_finite())
-        && joint.origin.rotation.coords.iter().all(|x| x.is_finite());
-    if !finite_origin {
-        return Err(invalid(
-            &joint.at,
-            Problem::NonFinite {
-                what: "origin".into(),
-            },
-        ));
-    }
-    if joint.joint_type == JointType::Fixed {
-        return Ok(());
-    }
-    if joint.axis.iter().any(|x| !x.is_finite()) {
-        return Err(invalid(
-            &joint.at,
-            Problem::NonFinite {
-                what: "axis".into(),
-            },
-        ));
-    }
-    if joint.axis.norm() < 1e-12 {
-        return Err(invalid(&joint.at, Problem::ZeroAxis));
-    }
-    let l = &joint.limits;
-    if let (Some(lower), Some(upper)) = (l.lower, l.upper) {
-        if !(lower.is_finite() && upper.is_finite()) {
-            return Err(invalid(
-                &joint.at,
-                Problem::NonFinite {
-                    what: "position limit".into(),
-                },
-            ));
-        }
-        if lower > upper {
-            return Err(invalid(&joint.at, Problem::ReversedLimits { lower, upper }));
-        }
-    }
-    for (what, value) in [
-        ("velocity", l.velocity),
-        ("acceleration", l.acceleration),
-        ("effort", l.effort),
-    ] {
-        if let Some(v) = value
-            && !(v.is_finite() && v > 0.0)
-        {
-            return Err(invalid(
-                &joint.at,
-                Problem::NonPositiveLimit { what, value: v },
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Walks the tree depth-first from the spacecraft, merging fixed joints.
+/// Walks the tree depth-first from the spacecraft (with an explicit stack: a chain of any
+/// length cannot overflow the call stack), merging fixed joints.
 struct TreeBuilder<'a> {
     d: &'a Description,
     children: &'a [Vec<usize>],
     link_index: &'a HashMap<&'a str, usize>,
+    /// Link inertias replaced by the balance policy (link index → tensor, kg·m²).
+    repaired: &'a HashMap<usize, nalgebra::Matrix3<f64>>,
     bodies: Vec<Body>,
     joints: Vec<Joint>,
     placed: Vec<Option<Placed>>,
 }
 
 impl TreeBuilder<'_> {
-    fn visit(&mut self, link: usize, at: Placed) {
+    /// Places every link in pre-order (a parent before its children, siblings in file order).
+    fn walk(&mut self, root: usize) {
+        self.place(
+            root,
+            Placed {
+                body: SPACECRAFT,
+                placement: Isometry3::identity(),
+            },
+        );
+        // (joint, where its parent link sits); pushed in reverse to pop in file order.
+        let mut stack: Vec<(usize, Placed)> = Vec::new();
+        self.push_children(root, &mut stack);
+        while let Some((ji, parent_at)) = stack.pop() {
+            let child = self.link_index[self.d.joints[ji].child.as_str()];
+            let child_at = self.add_joint(ji, parent_at);
+            self.place(child, child_at);
+            self.push_children(child, &mut stack);
+        }
+    }
+
+    fn push_children(&self, link: usize, stack: &mut Vec<(usize, Placed)>) {
+        let at = self.placed[link].unwrap_or(Placed {
+            body: SPACECRAFT,
+            placement: Isometry3::identity(),
+        });
+        stack.extend(self.children[link].iter().rev().map(|&ji| (ji, at)));
+    }
+
+    /// Records where a link sits and adds its inertia to its body.
+    fn place(&mut self, link: usize, at: Placed) {
         self.placed[link] = Some(at);
         if let Some(inertial) = &self.d.links[link].inertial {
+            let tensor = self
+                .repaired
+                .get(&link)
+                .copied()
+                .unwrap_or(inertial.inertia);
             let in_link = RigidInertia {
                 mass: inertial.mass,
                 com: nalgebra::Vector3::zeros(),
                 // Symmetrise what was checked to be symmetric to 1e-9 relative.
-                inertia_com: (inertial.inertia + inertial.inertia.transpose()) * 0.5,
+                inertia_com: (tensor + tensor.transpose()) * 0.5,
             }
             .transformed(&inertial.origin);
             let body = &mut self.bodies[at.body];
             body.inertia = body.inertia.combined(&in_link.transformed(&at.placement));
         }
-        for &ji in &self.children[link] {
-            let j = &self.d.joints[ji];
-            let child = self.link_index[j.child.as_str()];
-            let origin = at.placement * j.origin;
-            let kind = match j.joint_type {
-                JointType::Fixed => None,
-                JointType::Revolute => Some(JointKind::Revolute),
-                JointType::Continuous => Some(JointKind::Continuous),
-                JointType::Prismatic => Some(JointKind::Prismatic),
-                JointType::Unsupported(_) | JointType::Unknown(_) => {
-                    unreachable!("joint types are checked before the walk")
-                }
-            };
-            let child_at = match kind {
-                None => {
-                    self.bodies[at.body].merged_links.push(j.child.clone());
-                    Placed {
-                        body: at.body,
-                        placement: origin,
-                    }
-                }
-                Some(kind) => {
-                    let body = self.bodies.len();
-                    self.bodies.push(Body {
-                        name: j.child.clone(),
-                        inertia: RigidInertia::ZERO,
-                        merged_links: Vec::new(),
-                    });
-                    let l = &j.limits;
-                    self.joints.push(Joint {
-                        name: j.name.clone(),
-                        kind,
-                        parent: at.body,
-                        origin,
-                        axis: Unit::new_normalize(j.axis),
-                        limits: JointLimits {
-                            position: match kind {
-                                JointKind::Continuous => None,
-                                _ => l.lower.zip(l.upper),
-                            },
-                            velocity: l.velocity,
-                            acceleration: l.acceleration,
-                            effort: l.effort,
-                        },
-                        mimics: j.mimic.clone(),
-                    });
-                    Placed {
-                        body,
-                        placement: Isometry3::identity(),
-                    }
-                }
-            };
-            self.visit(child, child_at);
+    }
+
+    /// Merges a fixed joint into its parent body, or starts a new body for a movable one;
+    /// returns where the child link sits.
+    fn add_joint(&mut self, ji: usize, at: Placed) -> Placed {
+        let j = &self.d.joints[ji];
+        let origin = at.placement * j.origin;
+        let kind = match j.joint_type {
+            JointType::Revolute => JointKind::Revolute,
+            JointType::Continuous => JointKind::Continuous,
+            JointType::Prismatic => JointKind::Prismatic,
+            // Unsupported and unknown types are refused before the walk.
+            JointType::Fixed | JointType::Unsupported(_) | JointType::Unknown(_) => {
+                self.bodies[at.body].merged_links.push(j.child.clone());
+                return Placed {
+                    body: at.body,
+                    placement: origin,
+                };
+            }
+        };
+        let body = self.bodies.len();
+        self.bodies.push(Body {
+            name: j.child.clone(),
+            inertia: RigidInertia::ZERO,
+            merged_links: Vec::new(),
+        });
+        let l = &j.limits;
+        // Scaled by its largest component first, so that [0, 0, 1e200] is the z axis
+        // (checked non-zero and finite before the walk).
+        let scaled = j.axis / j.axis.amax();
+        self.joints.push(Joint {
+            name: j.name.clone(),
+            kind,
+            parent: at.body,
+            origin,
+            axis: Unit::new_normalize(scaled),
+            limits: JointLimits {
+                position: match kind {
+                    JointKind::Continuous => None,
+                    _ => l.lower.zip(l.upper),
+                },
+                velocity: l.velocity,
+                acceleration: l.acceleration,
+                effort: l.effort,
+            },
+            mimics: j.mimic.clone(),
+        });
+        Placed {
+            body,
+            placement: Isometry3::identity(),
         }
     }
 }

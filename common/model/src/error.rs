@@ -30,6 +30,12 @@ pub enum ModelError {
     },
     #[error("model '{spec}': no such file, and not a built-in model (built-ins: {builtins})")]
     NotFound { spec: String, builtins: String },
+    #[error("{path}: the model file is {bytes} bytes, more than the limit of {limit} bytes")]
+    TooLarge {
+        path: String,
+        bytes: u64,
+        limit: u64,
+    },
     #[error("{path}: unknown model format (expected a .toml or .urdf file)")]
     UnknownFormat { path: String },
     #[error("{file}: not a valid model file: {message}")]
@@ -64,15 +70,15 @@ pub enum Problem {
     #[error("inertia tensor is not symmetric (largest asymmetry {asymmetry:e} kg·m²)")]
     NonSymmetricInertia { asymmetry: f64 },
     #[error(
-        "inertia tensor is not positive definite (principal moments {0:?} kg·m²); a massless \
-         link may have an all-zero inertia"
+        "{0}: no rigid body has this inertia (balance_inertia repairs it as MuJoCo's \
+             balanceinertia does)"
     )]
-    InertiaNotPositiveDefinite([f64; 3]),
+    ImpossibleInertia(crate::inertia::ImpossibleInertia),
     #[error(
-        "principal moments {0:?} kg·m² break the triangle inequality (each must be at most the \
-         sum of the other two): no rigid body has this inertia"
+        "the bodies this joint moves have no inertia about its axis ({value:e} {unit}), so the \
+         joint-space inertia matrix is singular: give them a mass and inertia"
     )]
-    InertiaTriangleInequality([f64; 3]),
+    NoInertiaAboutJoint { value: f64, unit: &'static str },
     #[error(
         "no body has a positive-definite rotational inertia, so the system inertia is singular"
     )]
@@ -110,6 +116,29 @@ pub enum Problem {
     ReversedLimits { lower: f64, upper: f64 },
     #[error("{what} limit {value} must be positive")]
     NonPositiveLimit { what: &'static str, value: f64 },
+    #[error("{given} is given without {missing}: give both position limits or neither")]
+    LoneLimit {
+        given: &'static str,
+        missing: &'static str,
+    },
+    #[error("mimics joint '{0}', which is not a joint of the model")]
+    UnknownMimicJoint(String),
+    #[error("mimics joint '{0}': a mimic joint would be loaded as an independent joint")]
+    MimicJoint(String),
+    #[error("{count} {what}: more than the limit of {limit}")]
+    TooMany {
+        what: &'static str,
+        count: usize,
+        limit: usize,
+    },
+    #[error("{what} '{value}' is not {expected}")]
+    BadValue {
+        what: String,
+        value: String,
+        expected: String,
+    },
+    #[error("{0} is missing")]
+    Missing(String),
     #[error("the URDF path '{0}' is relative, but the model was not read from a file")]
     RelativeMountPath(String),
     #[error("end effector '{0}' is not a link or frame of the model")]

@@ -15,6 +15,19 @@ use crate::error::{Location, ModelError, Problem};
 use crate::geometry::isometry_from_xyz_rpy;
 use std::path::{Path, PathBuf};
 
+/// Exactly three numbers: serde's `[f64; 3]` would silently drop a fourth.
+#[derive(Debug, Clone, Copy, Default)]
+struct Three([f64; 3]);
+
+impl<'de> Deserialize<'de> for Three {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        <[f64; 3]>::try_from(v.as_slice())
+            .map(Three)
+            .map_err(|_| serde::de::Error::custom(format!("expected 3 numbers, found {}", v.len())))
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileToml {
@@ -38,9 +51,9 @@ struct MountToml {
     /// The link the robot's root link is fixed to.
     parent: String,
     #[serde(default)]
-    origin_xyz_m: [f64; 3],
+    origin_xyz_m: Three,
     #[serde(default)]
-    origin_rpy_rad: [f64; 3],
+    origin_rpy_rad: Three,
     /// Prepended to every link and joint name of the mounted robot (to mount two copies).
     #[serde(default)]
     name_prefix: String,
@@ -65,20 +78,52 @@ struct LinkToml {
     /// Absent (with no inertia): a massless link.
     mass_kg: Option<f64>,
     #[serde(default)]
-    com_m: [f64; 3],
+    com_m: Three,
     #[serde(default)]
     inertia_kg_m2: Option<InertiaToml>,
     /// Axes of the inertia tensor relative to the link frame.
     #[serde(default)]
-    inertia_rpy_rad: [f64; 3],
+    inertia_rpy_rad: Three,
 }
 
-/// Either the six independent components or the full matrix (checked for symmetry).
-#[derive(Debug, Deserialize)]
-#[serde(untagged)]
+/// Either the six independent components or the full 3×3 matrix (checked for symmetry).
+#[derive(Debug)]
 enum InertiaToml {
     Components(InertiaComponents),
     Matrix([[f64; 3]; 3]),
+}
+
+impl<'de> Deserialize<'de> for InertiaToml {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let value = toml::Value::deserialize(d)?;
+        match value {
+            toml::Value::Table(_) => value
+                .try_into::<InertiaComponents>()
+                .map(InertiaToml::Components)
+                .map_err(D::Error::custom),
+            toml::Value::Array(rows) => {
+                let wrong = || {
+                    D::Error::custom(
+                        "expected { xx, yy, zz [, xy, xz, yz] } or a 3×3 matrix [[…], […], […]]",
+                    )
+                };
+                let rows: Vec<Vec<f64>> = rows
+                    .into_iter()
+                    .map(|r| r.try_into::<Vec<f64>>().map_err(|_| wrong()))
+                    .collect::<Result<_, _>>()?;
+                if rows.len() != 3 || rows.iter().any(|r| r.len() != 3) {
+                    return Err(wrong());
+                }
+                Ok(InertiaToml::Matrix(std::array::from_fn(|r| {
+                    std::array::from_fn(|c| rows[r][c])
+                })))
+            }
+            _ => Err(D::Error::custom(
+                "expected { xx, yy, zz [, xy, xz, yz] } or a 3×3 matrix [[…], […], […]]",
+            )),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -104,11 +149,11 @@ struct JointToml {
     parent: String,
     child: String,
     #[serde(default)]
-    origin_xyz_m: [f64; 3],
+    origin_xyz_m: Three,
     #[serde(default)]
-    origin_rpy_rad: [f64; 3],
+    origin_rpy_rad: Three,
     #[serde(default = "default_axis")]
-    axis: [f64; 3],
+    axis: Three,
     /// rad or m
     position_min: Option<f64>,
     /// rad or m
@@ -122,8 +167,8 @@ struct JointToml {
     mimic: Option<String>,
 }
 
-fn default_axis() -> [f64; 3] {
-    [1.0, 0.0, 0.0]
+fn default_axis() -> Three {
+    Three([1.0, 0.0, 0.0])
 }
 
 #[derive(Debug, Deserialize)]
@@ -132,9 +177,9 @@ struct FrameToml {
     name: Spanned<String>,
     link: String,
     #[serde(default)]
-    xyz_m: [f64; 3],
+    xyz_m: Three,
     #[serde(default)]
-    rpy_rad: [f64; 3],
+    rpy_rad: Three,
 }
 
 /// Parses a TOML model; `file` names it in errors. `[[mount]]` URDF paths must then be
@@ -169,7 +214,7 @@ fn parse_with_base(text: &str, file: &str, base: Option<&Path>) -> Result<Descri
             inertial: (l.mass_kg.is_some() || l.inertia_kg_m2.is_some()).then(|| {
                 InertialDescription {
                     mass: l.mass_kg.unwrap_or(0.0),
-                    origin: isometry_from_xyz_rpy(l.com_m, l.inertia_rpy_rad),
+                    origin: isometry_from_xyz_rpy(l.com_m.0, l.inertia_rpy_rad.0),
                     inertia: match &l.inertia_kg_m2 {
                         None => Matrix3::zeros(),
                         Some(InertiaToml::Components(c)) => {
@@ -191,8 +236,8 @@ fn parse_with_base(text: &str, file: &str, base: Option<&Path>) -> Result<Descri
             joint_type: JointType::from_name(&j.joint_type),
             parent: j.parent.clone(),
             child: j.child.clone(),
-            origin: isometry_from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad),
-            axis: Vector3::from(j.axis),
+            origin: isometry_from_xyz_rpy(j.origin_xyz_m.0, j.origin_rpy_rad.0),
+            axis: Vector3::from(j.axis.0),
             limits: LimitsDescription {
                 lower: j.position_min,
                 upper: j.position_max,
@@ -211,7 +256,7 @@ fn parse_with_base(text: &str, file: &str, base: Option<&Path>) -> Result<Descri
             name: f.name.get_ref().clone(),
             at: at("frame", &f.name),
             link: f.link.clone(),
-            placement: isometry_from_xyz_rpy(f.xyz_m, f.rpy_rad),
+            placement: isometry_from_xyz_rpy(f.xyz_m.0, f.rpy_rad.0),
         })
         .collect();
 
@@ -257,10 +302,7 @@ fn mounted_robot(
             });
         }
     };
-    let text = std::fs::read_to_string(&path).map_err(|source| ModelError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let text = crate::read_model_file(&path)?;
     let robot = crate::format_urdf::parse(&text, &path.display().to_string())?;
     let children: std::collections::HashSet<&str> =
         robot.joints.iter().map(|j| j.child.as_str()).collect();
@@ -285,7 +327,7 @@ fn mounted_robot(
         joint_type: JointType::Fixed,
         parent: mount.parent.clone(),
         child: format!("{prefix}{root}"),
-        origin: isometry_from_xyz_rpy(mount.origin_xyz_m, mount.origin_rpy_rad),
+        origin: isometry_from_xyz_rpy(mount.origin_xyz_m.0, mount.origin_rpy_rad.0),
         axis: Vector3::x(),
         limits: LimitsDescription::default(),
         mimic: None,

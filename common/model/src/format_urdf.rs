@@ -1,31 +1,25 @@
 //! URDF import.
 //!
-//! The values (origins, inertials, axes, limits, mimic) come from `urdf-rs`. A light
-//! `roxmltree` pass over the same text finds what `urdf-rs` does not keep: the line of each
-//! element (so errors can point at it), the joint type exactly as written (so an unknown type
-//! is reported with its joint instead of as a serde message), whether a link has an
-//! `<inertial>` at all, and which limit attributes were actually given.
-//! `<visual>`, `<collision>`, meshes, `<gazebo>` and `<transmission>` are ignored.
-
-use std::collections::HashMap;
+//! One `roxmltree` pass reads what the model needs from the direct children of `<robot>`:
+//! per `<link>` its `<inertial>` (origin, mass, inertia), per `<joint>` its type, parent,
+//! child, origin, axis, limit attributes (only those actually given) and mimic. Everything
+//! else — `<visual>`, `<collision>`, meshes, `<gazebo>`, `<transmission>`, sensors, plugins,
+//! any unknown element — is never looked at, so it cannot stop a load (as in Pinocchio).
+//! The XML parser does not recurse, so deep nesting cannot overflow the stack; the pass is
+//! linear in the file size (line numbers come from one index of line starts).
 
 use nalgebra::{Matrix3, Vector3};
+use roxmltree::Node;
 
 use crate::description::{
     Description, InertialDescription, JointDescription, JointType, LimitsDescription,
     LinkDescription,
 };
-use crate::error::{Location, ModelError};
+use crate::error::{Location, ModelError, Problem};
+use crate::format_toml::LineIndex;
 use crate::geometry::isometry_from_xyz_rpy;
 
-/// What the structural pass learns about one element.
-#[derive(Debug, Default)]
-struct ElementFacts {
-    line: usize,
-    type_name: String,
-    has_inertial: bool,
-    limit_attributes: Vec<String>,
-}
+pub use crate::urdf_export::to_urdf_string;
 
 /// Parses a URDF document; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
@@ -33,83 +27,30 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
         file: file.to_owned(),
         message,
     };
-    let (robot_name, links_facts, joints_facts) = scan_structure(text).map_err(syntax)?;
-
-    // Unknown joint types first: urdf-rs would reject them with a message that names no joint.
-    for (name, facts) in &joints_facts {
-        if let JointType::Unknown(t) = JointType::from_name(&facts.type_name) {
-            return Err(ModelError::Invalid {
-                at: location(file, "joint", name, facts.line),
-                problem: Box::new(crate::error::Problem::UnknownJointType(t)),
-            });
+    let doc = roxmltree::Document::parse(text).map_err(|e| syntax(e.to_string()))?;
+    let robot = doc.root_element();
+    if robot.tag_name().name() != "robot" {
+        return Err(syntax(format!(
+            "the root element is <{}>, expected <robot>",
+            robot.tag_name().name()
+        )));
+    }
+    let lines = LineIndex::new(text);
+    let reader = Reader {
+        file,
+        lines: &lines,
+    };
+    let mut links = Vec::new();
+    let mut joints = Vec::new();
+    for node in robot.children().filter(|n| n.is_element()) {
+        match node.tag_name().name() {
+            "link" => links.push(reader.link(node)?),
+            "joint" => joints.push(reader.joint(node)?),
+            _ => {}
         }
     }
-
-    let robot = urdf_rs::read_from_string(text).map_err(|e| syntax(e.to_string()))?;
-    let fact = |map: &HashMap<String, ElementFacts>, name: &str| map.get(name).map(|f| f.line);
-
-    let links = robot
-        .links
-        .iter()
-        .map(|l| {
-            let has_inertial = links_facts.get(&l.name).is_some_and(|f| f.has_inertial);
-            let i = &l.inertial.inertia;
-            LinkDescription {
-                name: l.name.clone(),
-                at: Location {
-                    file: file.to_owned(),
-                    element: format!("link '{}'", l.name),
-                    line: fact(&links_facts, &l.name),
-                },
-                inertial: has_inertial.then(|| InertialDescription {
-                    mass: l.inertial.mass.value,
-                    origin: isometry_from_xyz_rpy(l.inertial.origin.xyz.0, l.inertial.origin.rpy.0),
-                    inertia: Matrix3::new(
-                        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-                    ),
-                }),
-            }
-        })
-        .collect();
-
-    let joints = robot
-        .joints
-        .iter()
-        .map(|j| {
-            let facts = joints_facts.get(&j.name);
-            let given =
-                |attr: &str| facts.is_some_and(|f| f.limit_attributes.iter().any(|a| a == attr));
-            let type_name = facts.map(|f| f.type_name.clone()).unwrap_or_default();
-            let joint_type = JointType::from_name(&type_name);
-            // Position limits mean nothing for continuous joints (urdfdom ignores them too).
-            let positional = matches!(joint_type, JointType::Revolute | JointType::Prismatic);
-            let positive = |attr: &str, v: f64| (given(attr) && v > 0.0).then_some(v);
-            JointDescription {
-                name: j.name.clone(),
-                at: Location {
-                    file: file.to_owned(),
-                    element: format!("joint '{}'", j.name),
-                    line: facts.map(|f| f.line),
-                },
-                joint_type,
-                parent: j.parent.link.clone(),
-                child: j.child.link.clone(),
-                origin: isometry_from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0),
-                axis: Vector3::from(j.axis.xyz.0),
-                limits: LimitsDescription {
-                    lower: (positional && given("lower")).then_some(j.limit.lower),
-                    upper: (positional && given("upper")).then_some(j.limit.upper),
-                    velocity: positive("velocity", j.limit.velocity),
-                    acceleration: positive("acceleration", j.limit.acceleration),
-                    effort: positive("effort", j.limit.effort),
-                },
-                mimic: j.mimic.as_ref().map(|m| m.joint.clone()),
-            }
-        })
-        .collect();
-
     Ok(Description {
-        name: robot_name,
+        name: robot.attribute("name").unwrap_or_default().to_owned(),
         file: file.to_owned(),
         links,
         joints,
@@ -119,158 +60,201 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
     })
 }
 
-fn location(file: &str, kind: &str, name: &str, line: usize) -> Location {
-    Location {
-        file: file.to_owned(),
-        element: format!("{kind} '{name}'"),
-        line: Some(line),
-    }
+/// Longest attribute value quoted in an error (a hostile file may hold megabytes).
+const QUOTE_LIMIT: usize = 60;
+
+struct Reader<'a> {
+    file: &'a str,
+    lines: &'a LineIndex,
 }
 
-type Facts = HashMap<String, ElementFacts>;
-
-/// The structural pass: robot name, and per link / joint the facts urdf-rs does not keep.
-/// Only direct children of `<robot>` count (a `<gazebo>` block may contain `<joint>` tags).
-fn scan_structure(text: &str) -> Result<(String, Facts, Facts), String> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| e.to_string())?;
-    let robot = doc.root_element();
-    if robot.tag_name().name() != "robot" {
-        return Err(format!(
-            "the root element is <{}>, expected <robot>",
-            robot.tag_name().name()
-        ));
-    }
-    let mut links = Facts::new();
-    let mut joints = Facts::new();
-    for node in robot.children().filter(|n| n.is_element()) {
-        let line = doc.text_pos_at(node.range().start).row as usize;
-        let name = node.attribute("name").unwrap_or_default().to_owned();
-        match node.tag_name().name() {
-            "link" => {
-                let has_inertial = node
-                    .children()
-                    .any(|c| c.is_element() && c.tag_name().name() == "inertial");
-                links.entry(name).or_insert(ElementFacts {
-                    line,
-                    has_inertial,
-                    ..ElementFacts::default()
-                });
-            }
-            "joint" => {
-                let limit_attributes = node
-                    .children()
-                    .find(|c| c.is_element() && c.tag_name().name() == "limit")
-                    .map(|l| l.attributes().map(|a| a.name().to_owned()).collect())
-                    .unwrap_or_default();
-                joints.entry(name).or_insert(ElementFacts {
-                    line,
-                    type_name: node.attribute("type").unwrap_or_default().to_owned(),
-                    has_inertial: false,
-                    limit_attributes,
-                });
-            }
-            _ => {}
-        }
-    }
-    let name = robot.attribute("name").unwrap_or_default().to_owned();
-    Ok((name, links, joints))
-}
-
-/// Writes a description as URDF (the native TOML format's twin). Declared frames become
-/// massless links on fixed joints, as URDF has no other way to name a frame.
-pub fn to_urdf_string(d: &Description) -> String {
-    use std::fmt::Write;
-    fn xyz_rpy(iso: &nalgebra::Isometry3<f64>) -> String {
-        let t = iso.translation.vector;
-        let (r, p, y) = iso.rotation.euler_angles();
-        format!(
-            "xyz=\"{:?} {:?} {:?}\" rpy=\"{:?} {:?} {:?}\"",
-            t.x + 0.0,
-            t.y + 0.0,
-            t.z + 0.0,
-            r + 0.0,
-            p + 0.0,
-            y + 0.0
-        )
-    }
-    let mut s = String::new();
-    let _ = writeln!(s, "<?xml version=\"1.0\"?>");
-    let _ = writeln!(
-        s,
-        "<!-- Generated from {} by `edm model export`. -->",
-        d.file
-    );
-    let _ = writeln!(s, "<robot name=\"{}\">", d.name);
-    for l in &d.links {
-        let _ = writeln!(s, "  <link name=\"{}\">", l.name);
-        if let Some(i) = &l.inertial {
-            let m = &i.inertia;
-            let _ = writeln!(s, "    <inertial>");
-            let _ = writeln!(s, "      <origin {}/>", xyz_rpy(&i.origin));
-            let _ = writeln!(s, "      <mass value=\"{:?}\"/>", i.mass);
-            let _ = writeln!(
-                s,
-                "      <inertia ixx=\"{:?}\" ixy=\"{:?}\" ixz=\"{:?}\" iyy=\"{:?}\" iyz=\"{:?}\" izz=\"{:?}\"/>",
-                m[(0, 0)],
-                m[(0, 1)],
-                m[(0, 2)],
-                m[(1, 1)],
-                m[(1, 2)],
-                m[(2, 2)]
-            );
-            let _ = writeln!(s, "    </inertial>");
-        }
-        let _ = writeln!(s, "  </link>");
-    }
-    for f in &d.frames {
-        let _ = writeln!(s, "  <link name=\"{}\"/>", f.name);
-    }
-    for j in &d.joints {
-        let type_name = match &j.joint_type {
-            JointType::Revolute => "revolute",
-            JointType::Continuous => "continuous",
-            JointType::Prismatic => "prismatic",
-            JointType::Fixed => "fixed",
-            JointType::Unsupported(t) | JointType::Unknown(t) => t.as_str(),
+impl Reader<'_> {
+    fn at(&self, node: Node, kind: &str) -> Location {
+        let element = match node.attribute("name") {
+            Some(name) => format!("{kind} '{name}'"),
+            None => format!("<{kind}> without a name"),
         };
-        let _ = writeln!(s, "  <joint name=\"{}\" type=\"{}\">", j.name, type_name);
-        let _ = writeln!(s, "    <parent link=\"{}\"/>", j.parent);
-        let _ = writeln!(s, "    <child link=\"{}\"/>", j.child);
-        let _ = writeln!(s, "    <origin {}/>", xyz_rpy(&j.origin));
-        if j.joint_type != JointType::Fixed {
-            let _ = writeln!(
-                s,
-                "    <axis xyz=\"{:?} {:?} {:?}\"/>",
-                j.axis.x, j.axis.y, j.axis.z
-            );
-            let l = &j.limits;
-            let mut attrs = Vec::new();
-            for (name, value) in [
-                ("lower", l.lower),
-                ("upper", l.upper),
-                ("velocity", l.velocity),
-                ("effort", l.effort),
-            ] {
-                if let Some(v) = value {
-                    attrs.push(format!("{name}=\"{v:?}\""));
-                }
-            }
-            if !attrs.is_empty() {
-                let _ = writeln!(s, "    <limit {}/>", attrs.join(" "));
-            }
-            if let Some(m) = &j.mimic {
-                let _ = writeln!(s, "    <mimic joint=\"{m}\"/>");
-            }
+        Location {
+            file: self.file.to_owned(),
+            element,
+            line: Some(self.lines.line_of(node.range().start)),
         }
-        let _ = writeln!(s, "  </joint>");
     }
-    for f in &d.frames {
-        let _ = writeln!(s, "  <joint name=\"{}_frame\" type=\"fixed\">", f.name);
-        let _ = writeln!(s, "    <parent link=\"{}\"/>", f.link);
-        let _ = writeln!(s, "    <child link=\"{}\"/>", f.name);
-        let _ = writeln!(s, "    <origin {}/>", xyz_rpy(&f.placement));
-        let _ = writeln!(s, "  </joint>");
+
+    fn named(&self, node: Node, kind: &str) -> Result<(String, Location), ModelError> {
+        let at = self.at(node, kind);
+        match node.attribute("name") {
+            Some(name) if !name.is_empty() => Ok((name.to_owned(), at)),
+            _ => Err(invalid(&at, Problem::Missing("the name attribute".into()))),
+        }
     }
-    let _ = writeln!(s, "</robot>");
-    s
+
+    fn link(&self, node: Node) -> Result<LinkDescription, ModelError> {
+        let (name, at) = self.named(node, "link")?;
+        let inertial = match child(node, "inertial") {
+            None => None,
+            Some(inertial) => {
+                let (xyz, rpy) = origin(inertial, &at)?;
+                let mass = child(inertial, "mass")
+                    .ok_or_else(|| invalid(&at, Problem::Missing("<inertial><mass>".into())))?;
+                let mass = number(mass, "value", "<mass> value", &at)?;
+                let i = child(inertial, "inertia")
+                    .ok_or_else(|| invalid(&at, Problem::Missing("<inertial><inertia>".into())))?;
+                let mut c = [0.0; 6];
+                for (k, attr) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+                    .iter()
+                    .enumerate()
+                {
+                    c[k] = number(i, attr, &format!("<inertia> {attr}"), &at)?;
+                }
+                let [ixx, ixy, ixz, iyy, iyz, izz] = c;
+                Some(InertialDescription {
+                    mass,
+                    origin: isometry_from_xyz_rpy(xyz, rpy),
+                    inertia: Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
+                })
+            }
+        };
+        Ok(LinkDescription { name, at, inertial })
+    }
+
+    fn joint(&self, node: Node) -> Result<JointDescription, ModelError> {
+        let (name, at) = self.named(node, "joint")?;
+        let type_name = node
+            .attribute("type")
+            .ok_or_else(|| invalid(&at, Problem::Missing("the type attribute".into())))?;
+        let joint_type = JointType::from_name(type_name);
+        if let JointType::Unknown(t) = joint_type {
+            return Err(invalid(&at, Problem::UnknownJointType(t)));
+        }
+        let link_of = |tag: &str| -> Result<String, ModelError> {
+            child(node, tag)
+                .and_then(|n| n.attribute("link"))
+                .map(str::to_owned)
+                .ok_or_else(|| invalid(&at, Problem::Missing(format!("<{tag} link=…>"))))
+        };
+        let parent = link_of("parent")?;
+        let child_link = link_of("child")?;
+        let (xyz, rpy) = origin(node, &at)?;
+        let axis = match child(node, "axis") {
+            Some(a) => triple(a, "xyz", "<axis> xyz", &at)?.unwrap_or([1.0, 0.0, 0.0]),
+            None => [1.0, 0.0, 0.0],
+        };
+        // Position limits mean nothing for continuous joints (urdfdom ignores them too); a
+        // velocity or effort of 0 is URDF's way of saying "not given".
+        let positional = matches!(joint_type, JointType::Revolute | JointType::Prismatic);
+        let mut limits = LimitsDescription::default();
+        if let Some(limit) = child(node, "limit") {
+            let value = |attr: &str| optional_number(limit, attr, &format!("<limit> {attr}"), &at);
+            if positional {
+                limits.lower = value("lower")?;
+                limits.upper = value("upper")?;
+            }
+            limits.velocity = value("velocity")?.filter(|v| *v > 0.0);
+            limits.effort = value("effort")?.filter(|v| *v > 0.0);
+        }
+        let mimic = child(node, "mimic")
+            .map(|m| {
+                m.attribute("joint")
+                    .map(str::to_owned)
+                    .ok_or_else(|| invalid(&at, Problem::Missing("<mimic joint=…>".into())))
+            })
+            .transpose()?;
+        Ok(JointDescription {
+            name,
+            at,
+            joint_type,
+            parent,
+            child: child_link,
+            origin: isometry_from_xyz_rpy(xyz, rpy),
+            axis: Vector3::from(axis),
+            limits,
+            mimic,
+        })
+    }
+}
+
+fn invalid(at: &Location, problem: Problem) -> ModelError {
+    ModelError::Invalid {
+        at: at.clone(),
+        problem: Box::new(problem),
+    }
+}
+
+/// The first child element with this tag.
+fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    node.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag)
+}
+
+/// `<origin xyz rpy>` of a node (both default to zero).
+fn origin(node: Node, at: &Location) -> Result<([f64; 3], [f64; 3]), ModelError> {
+    let Some(o) = child(node, "origin") else {
+        return Ok(([0.0; 3], [0.0; 3]));
+    };
+    let xyz = triple(o, "xyz", "<origin> xyz", at)?.unwrap_or([0.0; 3]);
+    let rpy = triple(o, "rpy", "<origin> rpy", at)?.unwrap_or([0.0; 3]);
+    Ok((xyz, rpy))
+}
+
+fn bad_value(what: &str, value: &str, expected: &str, at: &Location) -> ModelError {
+    let mut quoted: String = value.chars().take(QUOTE_LIMIT).collect();
+    if quoted.len() < value.len() {
+        quoted.push('…');
+    }
+    invalid(
+        at,
+        Problem::BadValue {
+            what: what.to_owned(),
+            value: quoted,
+            expected: expected.to_owned(),
+        },
+    )
+}
+
+/// Three whitespace-separated numbers, exactly; `None` if the attribute is absent.
+fn triple(
+    node: Node,
+    attr: &str,
+    what: &str,
+    at: &Location,
+) -> Result<Option<[f64; 3]>, ModelError> {
+    let Some(text) = node.attribute(attr) else {
+        return Ok(None);
+    };
+    let mut out = [0.0; 3];
+    let mut count = 0;
+    for word in text.split_whitespace() {
+        if count == 3 {
+            return Err(bad_value(what, text, "three numbers (more were given)", at));
+        }
+        out[count] = word
+            .parse()
+            .map_err(|_| bad_value(what, text, "three numbers", at))?;
+        count += 1;
+    }
+    if count != 3 {
+        return Err(bad_value(what, text, "three numbers", at));
+    }
+    Ok(Some(out))
+}
+
+fn optional_number(
+    node: Node,
+    attr: &str,
+    what: &str,
+    at: &Location,
+) -> Result<Option<f64>, ModelError> {
+    node.attribute(attr)
+        .map(|text| {
+            text.trim()
+                .parse()
+                .map_err(|_| bad_value(what, text, "a number", at))
+        })
+        .transpose()
+}
+
+fn number(node: Node, attr: &str, what: &str, at: &Location) -> Result<f64, ModelError> {
+    optional_number(node, attr, what, at)?
+        .ok_or_else(|| invalid(at, Problem::Missing(what.to_owned())))
 }

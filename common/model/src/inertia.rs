@@ -77,12 +77,56 @@ pub fn principal_moments(m: &Matrix3<f64>) -> [f64; 3] {
 /// printed with ~10 significant digits (as real URDFs are) pass, physically wrong ones fail.
 pub const INERTIA_CHECK_RELATIVE_TOLERANCE: f64 = 1e-9;
 
-/// Checks that a mass and its rotational inertia describe a rigid body.
+/// A rotational inertia no rigid body can have, by how much (kg·m²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ImpossibleInertia {
+    /// The smallest principal moment is negative by `deficit` (beyond round-off).
+    NegativeMoment { moments: [f64; 3], deficit: f64 },
+    /// `I3 − (I1 + I2) = excess > 0` (beyond round-off).
+    TriangleInequality { moments: [f64; 3], excess: f64 },
+}
+
+impl ImpossibleInertia {
+    /// The principal moments, ascending (kg·m²).
+    pub fn moments(&self) -> [f64; 3] {
+        match *self {
+            ImpossibleInertia::NegativeMoment { moments, .. }
+            | ImpossibleInertia::TriangleInequality { moments, .. } => moments,
+        }
+    }
+}
+
+impl std::fmt::Display for ImpossibleInertia {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ImpossibleInertia::NegativeMoment { moments, deficit } => write!(
+                f,
+                "principal moments {moments:?} kg·m²: the smallest is negative by {deficit:.3e} \
+                 kg·m²"
+            ),
+            ImpossibleInertia::TriangleInequality { moments, excess } => write!(
+                f,
+                "principal moments {moments:?} kg·m² break the triangle inequality \
+                 (I1 + I2 ≥ I3) by {excess:.3e} kg·m² ({:.3e} of I3)",
+                excess / moments[2]
+            ),
+        }
+    }
+}
+
+/// Checks that a mass and its rotational inertia can describe a rigid body.
 ///
-/// Rules: the mass is finite and not negative; the tensor is finite and symmetric; it is
-/// either all zero (a massless dummy link, or a point mass) or positive definite with
-/// principal moments obeying the triangle inequality `I1 + I2 ≥ I3`.
-pub fn check_rigid_body(mass: f64, inertia: &Matrix3<f64>) -> Result<(), Problem> {
+/// Errors (no file can mean these): a non-finite or negative mass, a non-finite or
+/// non-symmetric tensor. Degenerate tensors (all zero, a point mass; a zero moment, a thin
+/// rod; a round-off negative moment) pass silently: what the dynamics needs is checked on the
+/// composite bodies ([`crate::build`]). A tensor no rigid body can have (a negative moment or
+/// a broken triangle inequality beyond round-off) is returned as `Ok(Some(..))`: real CAD
+/// exports contain such values, and Pinocchio loads them, so the caller decides (warn, refuse
+/// or [`balanced`]).
+pub fn check_rigid_body(
+    mass: f64,
+    inertia: &Matrix3<f64>,
+) -> Result<Option<ImpossibleInertia>, Problem> {
     if !mass.is_finite() {
         return Err(Problem::NonFinite {
             what: "mass".into(),
@@ -98,21 +142,48 @@ pub fn check_rigid_body(mass: f64, inertia: &Matrix3<f64>) -> Result<(), Problem
     }
     let scale = inertia.amax();
     if scale == 0.0 {
-        return Ok(());
+        return Ok(None);
     }
     let asymmetry = (inertia - inertia.transpose()).amax();
     if asymmetry > INERTIA_CHECK_RELATIVE_TOLERANCE * scale {
         return Err(Problem::NonSymmetricInertia { asymmetry });
     }
     let moments = principal_moments(inertia);
+    if !moments.iter().all(|m| m.is_finite()) {
+        return Err(Problem::NonFinite {
+            what: "principal moments of inertia".into(),
+        });
+    }
     let tol = INERTIA_CHECK_RELATIVE_TOLERANCE * moments[2].abs().max(scale);
-    if moments[0] <= tol {
-        return Err(Problem::InertiaNotPositiveDefinite(moments));
+    if moments[0] < -tol {
+        return Ok(Some(ImpossibleInertia::NegativeMoment {
+            moments,
+            deficit: -moments[0],
+        }));
     }
-    if moments[0] + moments[1] < moments[2] - tol {
-        return Err(Problem::InertiaTriangleInequality(moments));
+    let excess = moments[2] - (moments[0] + moments[1]);
+    if excess > tol {
+        return Ok(Some(ImpossibleInertia::TriangleInequality {
+            moments,
+            excess,
+        }));
     }
-    Ok(())
+    Ok(None)
+}
+
+/// MuJoCo's `balanceinertia` repair: all three principal moments set to their mean (the
+/// trace is kept), so the tensor becomes `mean · 1` (kg·m²). `None` if the mean is not
+/// positive (nothing physical is left to keep).
+pub fn balanced(inertia: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let mean = inertia.trace() / 3.0;
+    (mean.is_finite() && mean > 0.0).then(|| Matrix3::identity() * mean)
+}
+
+/// True if a rotational inertia is positive definite beyond round-off (relative
+/// [`INERTIA_CHECK_RELATIVE_TOLERANCE`] of its largest moment).
+pub fn is_definite(inertia: &Matrix3<f64>) -> bool {
+    let m = principal_moments(inertia);
+    m[2] > 0.0 && m[0] > INERTIA_CHECK_RELATIVE_TOLERANCE * m[2]
 }
 
 /// True if the inertia is positive definite (as opposed to all zero).
@@ -189,10 +260,10 @@ mod tests {
     }
 
     #[test]
-    fn rigid_body_checks_reject_what_no_body_can_be() {
+    fn rigid_body_checks_reject_what_no_file_can_mean_and_flag_the_impossible() {
         let good = Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 2.5));
-        assert!(check_rigid_body(1.0, &good).is_ok());
-        assert!(check_rigid_body(0.0, &Matrix3::zeros()).is_ok());
+        assert_eq!(check_rigid_body(1.0, &good), Ok(None));
+        assert_eq!(check_rigid_body(0.0, &Matrix3::zeros()), Ok(None));
         assert!(matches!(
             check_rigid_body(-1.0, &good),
             Err(Problem::NegativeMass(_))
@@ -203,15 +274,39 @@ mod tests {
             check_rigid_body(1.0, &asym),
             Err(Problem::NonSymmetricInertia { .. })
         ));
+        // Degenerate but possible: a thin rod, a round-off negative moment.
+        let rod = Matrix3::from_diagonal(&Vector3::new(0.0, 1.2e-4, 1.2e-4));
+        assert_eq!(check_rigid_body(0.1, &rod), Ok(None));
+        let roundoff = Matrix3::from_diagonal(&Vector3::new(-2.2e-22, 3e-6, 3e-6));
+        assert_eq!(check_rigid_body(0.1, &roundoff), Ok(None));
+        // Impossible, with the amount.
         let indefinite = Matrix3::from_diagonal(&Vector3::new(-1.0, 2.0, 2.5));
-        assert!(matches!(
+        assert_eq!(
             check_rigid_body(1.0, &indefinite),
-            Err(Problem::InertiaNotPositiveDefinite(_))
-        ));
+            Ok(Some(ImpossibleInertia::NegativeMoment {
+                moments: [-1.0, 2.0, 2.5],
+                deficit: 1.0
+            }))
+        );
         let triangle = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 3.0));
-        assert!(matches!(
+        assert_eq!(
             check_rigid_body(1.0, &triangle),
-            Err(Problem::InertiaTriangleInequality(_))
-        ));
+            Ok(Some(ImpossibleInertia::TriangleInequality {
+                moments: [1.0, 1.0, 3.0],
+                excess: 1.0
+            }))
+        );
+    }
+
+    #[test]
+    fn balancing_keeps_the_trace_and_makes_the_inertia_possible() {
+        let r = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.0);
+        let triangle = r.matrix()
+            * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 3.0))
+            * r.matrix().transpose();
+        let b = balanced(&triangle).unwrap();
+        assert!((b.trace() - 5.0).abs() < 1e-12);
+        assert_eq!(check_rigid_body(1.0, &b), Ok(None));
+        assert!(balanced(&Matrix3::from_diagonal(&Vector3::new(-1.0, 0.5, 0.5))).is_none());
     }
 }

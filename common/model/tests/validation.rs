@@ -2,7 +2,7 @@
 //! the problem.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions unwrap too
 
-use edm_model::{ModelWarning, Problem, load_toml_str, load_urdf_str};
+use edm_model::{LoadOptions, ModelWarning, Problem, load_toml_str, load_urdf_str};
 
 const SPACECRAFT: &str = r#"
 [[link]]
@@ -89,35 +89,56 @@ fn non_symmetric_inertia() {
 }
 
 #[test]
-fn non_positive_definite_inertia() {
-    let (msg, p) = toml_error(&arm(
-        "mass_kg = 2.0\ninertia_kg_m2 = { xx = 0.2, yy = -0.1, zz = 0.2 }",
-        GOOD_JOINT,
-    ));
-    assert!(matches!(p, Problem::InertiaNotPositiveDefinite(_)), "{p:?}");
-    assert!(
-        msg.contains("link 'link1'") && msg.contains("not positive definite"),
-        "{msg}"
-    );
-    // A zero moment about one axis is not definite either.
-    let (_, p) = toml_error(&arm(
-        "mass_kg = 2.0\ninertia_kg_m2 = { xx = 0.0, yy = 0.2, zz = 0.2 }",
-        GOOD_JOINT,
-    ));
-    assert!(matches!(p, Problem::InertiaNotPositiveDefinite(_)), "{p:?}");
+fn impossible_inertias_warn_by_default_and_the_error_policy_refuses_them() {
+    let strict = LoadOptions {
+        strict: true,
+        ..LoadOptions::default()
+    };
+    for (link, kind, amount) in [
+        (
+            "mass_kg = 2.0\ninertia_kg_m2 = { xx = 0.2, yy = -0.1, zz = 0.2 }",
+            "negative by",
+            "1.000e-1",
+        ),
+        (
+            "mass_kg = 2.0\ninertia_kg_m2 = { xx = 0.1, yy = 0.1, zz = 0.3 }",
+            "triangle inequality",
+            "1.000e-1",
+        ),
+    ] {
+        let text = arm(link, GOOD_JOINT);
+        // Default: loads, with a warning naming the link and by how much.
+        let out = load_toml_str(&text, "cad.toml").unwrap();
+        assert_eq!(out.warnings.len(), 1, "{:?}", out.warnings);
+        let w = out.warnings[0].to_string();
+        assert!(
+            w.contains("cad.toml:") && w.contains("link 'link1'") && w.contains(kind),
+            "{w}"
+        );
+        assert!(w.contains(amount), "states by how much: {w}");
+        // Strict: refused, naming the link.
+        let desc = edm_model::format_toml::parse(&text, "bad.toml").unwrap();
+        let err = edm_model::build::build_model_with(&desc, &strict).unwrap_err();
+        assert!(
+            matches!(err.problem(), Some(Problem::ImpossibleInertia(_))),
+            "{err}"
+        );
+        let msg = err.to_string();
+        assert!(msg.contains("link 'link1'") && msg.contains(kind), "{msg}");
+    }
 }
 
 #[test]
-fn inertia_breaking_the_triangle_inequality() {
-    let (msg, p) = toml_error(&arm(
-        "mass_kg = 2.0\ninertia_kg_m2 = { xx = 0.1, yy = 0.1, zz = 0.3 }",
-        GOOD_JOINT,
-    ));
-    assert!(matches!(p, Problem::InertiaTriangleInequality(_)), "{p:?}");
-    assert!(
-        msg.contains("link 'link1'") && msg.contains("triangle inequality"),
-        "{msg}"
-    );
+fn degenerate_link_inertias_load_without_a_word() {
+    // A thin rod (a zero moment) and round-off negative moments, as in real URDFs.
+    for link in [
+        "mass_kg = 2.0\ncom_m = [0.5, 0.0, 0.0]\ninertia_kg_m2 = { xx = 0.0, yy = 0.2, zz = 0.2 }",
+        "mass_kg = 0.1\ncom_m = [0.5, 0.0, 0.0]\ninertia_kg_m2 = { xx = -2.2e-22, yy = 3e-6, zz = 3e-6 }",
+    ] {
+        let out = load_toml_str(&arm(link, GOOD_JOINT), "thin.toml").unwrap();
+        assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+        assert_eq!(out.model.dof(), 1);
+    }
 }
 
 #[test]
@@ -350,7 +371,9 @@ fn urdf_visuals_gazebo_and_transmissions_are_ignored_and_mimic_warns() {
     let out = load_urdf_str(text, "gripper.urdf").unwrap();
     assert_eq!(out.model.dof(), 2);
     assert_eq!(out.warnings.len(), 1);
-    let ModelWarning::MimicLoadedAsIndependent { at, mimics } = &out.warnings[0];
+    let ModelWarning::MimicLoadedAsIndependent { at, mimics } = &out.warnings[0] else {
+        panic!("a mimic warning: {:?}", out.warnings);
+    };
     assert_eq!(mimics, "f1");
     assert!(out.warnings[0].to_string().contains("joint 'f2'") && at.line.is_some());
     // The merged dummy link keeps its frame, on finger1's body, 5 cm up.
