@@ -5,7 +5,7 @@ use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Isometry3, Unit};
 
-use crate::checks::{check_composite_inertia, check_joint, check_link};
+use crate::checks::{check_assembled_finite, check_composite_inertia, check_joint, check_link};
 use crate::description::{Description, JointType};
 use crate::error::{Location, ModelError, Problem};
 use crate::inertia::{RigidInertia, balanced, is_positive_definite};
@@ -143,6 +143,8 @@ pub fn build_model_with(d: &Description, options: &LoadOptions) -> Result<BuildO
     if joints.is_empty() {
         return Err(invalid(&model_at, Problem::NoJoints));
     }
+    // Before anything computes with them (an eigen-decomposition of an overflowed tensor).
+    check_assembled_finite(d, &bodies, &joints, &[], &link_index)?;
     let total_mass: f64 = bodies.iter().map(|b| b.inertia.mass).sum();
     if total_mass <= 0.0 {
         return Err(invalid(
@@ -203,7 +205,8 @@ pub fn build_model_with(d: &Description, options: &LoadOptions) -> Result<BuildO
         subtree_end[p] = subtree_end[p].max(subtree_end[i]);
     }
 
-    warnings.extend(check_composite_inertia(&bodies, &joints, d, &joint_index));
+    check_assembled_finite(d, &bodies, &joints, &frames, &link_index)?;
+    warnings.extend(check_composite_inertia(&bodies, &joints, d, &joint_index)?);
 
     warnings.extend(d.joints.iter().filter_map(|j| {
         j.mimic.as_ref().map(|m| {

@@ -1,7 +1,7 @@
 //! The models shipped in `configs/models/`, compiled in so that every tool can run on a
 //! built-in default without a path (`--model table2_three_link`).
 
-use crate::{BuildOutput, ModelError, load_model, load_toml_str};
+use crate::{BuildOutput, LoadOptions, ModelError, load_model_with};
 
 /// (name, TOML text) of every built-in model.
 const MODELS: &[(&str, &str)] = &[
@@ -42,12 +42,20 @@ pub fn text(name: &str) -> Option<&'static str> {
 
 /// Loads `spec`: a path to a `.toml`/`.urdf` file if one exists there, else a built-in name.
 pub fn resolve(spec: &str) -> Result<BuildOutput, ModelError> {
+    resolve_with(spec, &LoadOptions::default())
+}
+
+/// [`resolve`] with explicit options.
+pub fn resolve_with(spec: &str, options: &LoadOptions) -> Result<BuildOutput, ModelError> {
     let path = std::path::Path::new(spec);
     if path.exists() {
-        return load_model(path);
+        return load_model_with(path, options);
     }
     match text(spec) {
-        Some(t) => load_toml_str(t, &format!("<built-in {spec}>")),
+        Some(t) => {
+            let d = crate::format_toml::parse(t, &format!("<built-in {spec}>"))?;
+            crate::build::build_model_with(&d, options)
+        }
         None => Err(ModelError::NotFound {
             spec: spec.to_owned(),
             builtins: names().collect::<Vec<_>>().join(", "),

@@ -145,7 +145,7 @@ pub(crate) fn check_composite_inertia(
     joints: &[Joint],
     d: &Description,
     joint_index: &HashMap<&str, usize>,
-) -> Vec<ModelWarning> {
+) -> Result<Vec<ModelWarning>, ModelError> {
     // Composite inertias in each body's frame, accumulated from the leaves (bodies are in
     // pre-order, so every child comes after its parent).
     let mut composite: Vec<RigidInertia> = bodies.iter().map(|b| b.inertia).collect();
@@ -172,17 +172,89 @@ pub(crate) fn check_composite_inertia(
     let largest = about_axis.iter().map(|v| v.0).fold(0.0_f64, f64::max);
     let mut warnings = Vec::new();
     for (j, &(value, unit)) in joints.iter().zip(&about_axis) {
-        if !(value.is_finite() && value > JOINT_INERTIA_RELATIVE_FLOOR * largest && value > 0.0) {
-            let at = joint_index
+        let at = || {
+            joint_index
                 .get(j.name.as_str())
                 .map(|&k| d.joints[k].at.clone())
                 .unwrap_or_else(|| Location {
                     file: d.file.clone(),
                     element: format!("joint '{}'", j.name),
                     line: None,
-                });
-            warnings.push(ModelWarning::NoInertiaAboutJoint { at, value, unit });
+                })
+        };
+        if !(value.is_finite() && largest.is_finite()) {
+            return Err(invalid(
+                &at(),
+                Problem::NonFinite {
+                    what: "the inertia of the bodies this joint moves (the masses, inertias or \
+                           distances are too large)"
+                        .into(),
+                },
+            ));
+        }
+        if !(value > JOINT_INERTIA_RELATIVE_FLOOR * largest && value > 0.0) {
+            warnings.push(ModelWarning::NoInertiaAboutJoint {
+                at: at(),
+                value,
+                unit,
+            });
         }
     }
-    warnings
+    Ok(warnings)
+}
+
+/// Every body inertia, joint origin and frame placement of the assembled model is finite:
+/// finite inputs can still overflow when fixed joints are chained or inertias moved (a mass
+/// of 1e300 kg at 1e10 m). The error names the link where it first happens.
+pub(crate) fn check_assembled_finite(
+    d: &Description,
+    bodies: &[Body],
+    joints: &[Joint],
+    frames: &[crate::model::Frame],
+    link_index: &HashMap<&str, usize>,
+) -> Result<(), ModelError> {
+    let link_at = |name: &str| {
+        link_index
+            .get(name)
+            .map(|&l| d.links[l].at.clone())
+            .unwrap_or_else(|| Location {
+                file: d.file.clone(),
+                element: format!("'{name}'"),
+                line: None,
+            })
+    };
+    let too_large = |what: &str| Problem::NonFinite {
+        what: format!("{what} (the values are too large to combine)"),
+    };
+    let finite_iso = |p: &nalgebra::Isometry3<f64>| {
+        p.translation.vector.iter().all(|x| x.is_finite())
+            && p.rotation.coords.iter().all(|x| x.is_finite())
+    };
+    for b in bodies {
+        let i = &b.inertia;
+        let finite = i.mass.is_finite()
+            && i.com.iter().all(|x| x.is_finite())
+            && i.inertia_com.iter().all(|x| x.is_finite());
+        if !finite {
+            return Err(invalid(&link_at(&b.name), too_large("the body's inertia")));
+        }
+    }
+    for (k, j) in joints.iter().enumerate() {
+        if !finite_iso(&j.origin) {
+            // Joint k moves body k + 1, whose name is its child link's.
+            return Err(invalid(
+                &link_at(&bodies[k + 1].name),
+                too_large("the placement of the joint to this link"),
+            ));
+        }
+    }
+    for f in frames {
+        if !finite_iso(&f.placement) {
+            return Err(invalid(
+                &link_at(&f.name),
+                too_large("the frame's placement"),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -18,6 +18,7 @@ use crate::description::{
 use crate::error::{Location, ModelError, Problem};
 use crate::format_toml::LineIndex;
 use crate::geometry::isometry_from_xyz_rpy;
+use crate::warning::MAX_LINKS;
 
 pub use crate::urdf_export::to_urdf_string;
 
@@ -27,6 +28,23 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
         file: file.to_owned(),
         message,
     };
+    // A cheap upper bound first: a file with far too many links is refused before the XML
+    // tree of it is built (most of the load time).
+    let link_tags = count_link_tags(text);
+    if link_tags > MAX_LINKS {
+        return Err(ModelError::Invalid {
+            at: Location {
+                file: file.to_owned(),
+                element: "<robot>".into(),
+                line: None,
+            },
+            problem: Box::new(Problem::TooMany {
+                what: "<link> tags",
+                count: link_tags,
+                limit: MAX_LINKS,
+            }),
+        });
+    }
     let doc = roxmltree::Document::parse(text).map_err(|e| syntax(e.to_string()))?;
     let robot = doc.root_element();
     if robot.tag_name().name() != "robot" {
@@ -58,6 +76,18 @@ pub fn parse(text: &str, file: &str) -> Result<Description, ModelError> {
         end_effector: None,
         end_effector_at: None,
     })
+}
+
+/// Occurrences of `<link` followed by a space, `>` or `/`: at least the number of links.
+fn count_link_tags(text: &str) -> usize {
+    text.match_indices("<link")
+        .filter(|(i, m)| {
+            matches!(
+                text.as_bytes().get(i + m.len()),
+                Some(b' ' | b'\t' | b'\n' | b'\r' | b'>' | b'/')
+            )
+        })
+        .count()
 }
 
 /// Longest attribute value quoted in an error (a hostile file may hold megabytes).

@@ -64,11 +64,27 @@ impl RigidInertia {
     }
 }
 
-/// Ascending eigenvalues of a symmetric 3×3 matrix.
+/// Ascending eigenvalues of a symmetric 3×3 matrix. Computed on the matrix scaled by its
+/// largest entry (no overflow for entries near f64::MAX) with a capped iteration count; NaN
+/// if the matrix is not finite or the iteration does not converge.
 pub fn principal_moments(m: &Matrix3<f64>) -> [f64; 3] {
-    let sym = (m + m.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(sym);
-    let mut v = [eig.eigenvalues[0], eig.eigenvalues[1], eig.eigenvalues[2]];
+    let scale = m.amax();
+    if !scale.is_finite() {
+        return [f64::NAN; 3];
+    }
+    if scale == 0.0 {
+        return [0.0; 3];
+    }
+    let unit = m / scale;
+    let sym = (unit + unit.transpose()) * 0.5;
+    let Some(eig) = SymmetricEigen::try_new(sym, f64::EPSILON, 1000) else {
+        return [f64::NAN; 3];
+    };
+    let mut v = [
+        eig.eigenvalues[0] * scale,
+        eig.eigenvalues[1] * scale,
+        eig.eigenvalues[2] * scale,
+    ];
     v.sort_by(f64::total_cmp);
     v
 }
