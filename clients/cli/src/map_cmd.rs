@@ -64,6 +64,36 @@ fn parse_joints(model: &edm_model::Model, text: &str) -> anyhow::Result<Vec<usiz
         .collect()
 }
 
+/// Most grid nodes per axis: 4096² ≈ 1.7·10⁷ nodes for a 2-joint map, 256³ for 3 joints.
+const MAX_RESOLUTION_2: usize = 4096;
+const MAX_RESOLUTION_3: usize = 256;
+
+/// Checks the sizes and ranges a user gives before anything is computed or allocated.
+fn check_map_args(args: &MapArgs, axes: usize) -> anyhow::Result<()> {
+    if let Some(r) = args.resolution {
+        let max = if axes == 2 {
+            MAX_RESOLUTION_2
+        } else {
+            MAX_RESOLUTION_3
+        };
+        if !(2..=max).contains(&r) {
+            bail!("--resolution {r}: give 2 to {max} grid nodes per axis for a {axes}-joint map");
+        }
+    }
+    if let Some(deg) = args.range
+        && !(deg.is_finite() && deg != 0.0 && deg.abs() <= 1e6)
+    {
+        bail!("--range {deg}: give a non-zero half range of at most 1e6 degrees");
+    }
+    if !(args.separation.is_finite() && args.separation > 1e-4 && args.separation <= 1.0) {
+        bail!(
+            "--separation {}: give a fraction of the axis range in (1e-4, 1]",
+            args.separation
+        );
+    }
+    Ok(())
+}
+
 pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
     let model = crate::load_model(&args.model)?;
     let n = model.dof();
@@ -72,6 +102,18 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
     if !(2..=3).contains(&joints.len()) {
         bail!("--joints: give 2 or 3 joints, got {}", joints.len());
     }
+    if let Some((k, &j)) = joints
+        .iter()
+        .enumerate()
+        .find(|(k, j)| joints[..*k].contains(j))
+    {
+        bail!(
+            "--joints: joint '{}' is given twice (axis {} repeats an earlier axis)",
+            names[j],
+            k + 1
+        );
+    }
+    check_map_args(&args, joints.len())?;
     let base = match &args.fixed {
         Some(t) => parse_joint_vector("--fixed", t, n, &names)?,
         None => vec![0.0; n],

@@ -23,6 +23,14 @@ pub(crate) enum ModelCommand {
 pub(crate) struct CheckArgs {
     /// A .toml or .urdf file, or a built-in model name.
     path: String,
+    /// Refuse the model on any warning (an inertia no rigid body can have, a mimic joint, a
+    /// joint that moves no inertia).
+    #[arg(long)]
+    strict: bool,
+    /// Repair link inertias no rigid body can have as MuJoCo's balanceinertia does (all
+    /// principal moments set to their mean), with a warning each.
+    #[arg(long)]
+    balance_inertia: bool,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
 }
@@ -47,7 +55,15 @@ pub(crate) fn run(command: ModelCommand) -> anyhow::Result<()> {
 }
 
 fn check(args: &CheckArgs) -> anyhow::Result<()> {
-    let model = crate::load_model(&args.path)?;
+    let options = edm_model::LoadOptions {
+        strict: args.strict,
+        balance_inertia: args.balance_inertia,
+    };
+    let out = edm_model::builtin::resolve_with(&args.path, &options)?;
+    for w in &out.warnings {
+        tracing::warn!("{w}");
+    }
+    let model = out.model;
     let n = model.dof();
     let mut ws = Workspace::new(&model);
     let zeros = vec![0.0; n];

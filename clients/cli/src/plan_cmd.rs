@@ -15,7 +15,7 @@ use nalgebra::Vector3;
 use serde_json::{Value, json};
 
 use crate::Format;
-use crate::values::parse_joint_vector;
+use crate::values::{ensure_finite, largest, parse_joint_vector};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Method {
@@ -78,8 +78,9 @@ pub(crate) struct PlanArgs {
     /// Velocity profile along the path.
     #[arg(long, value_enum, default_value_t = ProfileArg::ConstantAcceleration)]
     profile: ProfileArg,
-    /// Sample period of the trajectory (s).
-    #[arg(long, default_value_t = 1e-3)]
+    /// Sample period of the trajectory (s); at most
+    /// `edm_plan::trajectory::MAX_TRAJECTORY_SAMPLES` samples over the duration.
+    #[arg(long, default_value_t = 1e-3, value_parser = parse_sample_period)]
     sample_period: f64,
     /// Write the trajectory as CSV (header t,<joint names…>; s, rad).
     #[arg(long)]
@@ -105,6 +106,21 @@ fn parse_duration(text: &str) -> Result<DurationArg, String> {
             "'{text}': give a positive number of seconds or `auto`"
         )),
     }
+}
+
+fn parse_sample_period(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(format!("'{text}': give a positive number of seconds")),
+    }
+}
+
+/// Checks the sample count of a timing up front, naming the options (not only the library's
+/// quantities) in the error.
+fn check_samples(timing: &Timing) -> anyhow::Result<()> {
+    edm_plan::trajectory::sample_count(timing)
+        .map(|_| ())
+        .context("--duration / --sample-period: give a longer sample period or a shorter duration")
 }
 
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
@@ -218,15 +234,17 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
             (None, None) => unreachable_goal()?,
         },
     };
-    let mut timed = |duration_s: f64| {
-        time_parameterize(
+    let mut timed = |duration_s: f64| -> anyhow::Result<_> {
+        let timing = Timing {
+            duration_s,
+            ..timing
+        };
+        check_samples(&timing)?;
+        Ok(time_parameterize(
             path.as_mut(),
-            Timing {
-                duration_s,
-                ..timing
-            },
+            timing,
             joint_names.clone(),
-        )
+        )?)
     };
     let traj = match args.duration {
         DurationArg::Seconds(s) => timed(s)?,
@@ -264,6 +282,35 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         .sum::<f64>()
         .sqrt();
     let metrics = compute_metrics(&model, &traj, Some(ee_error))?;
+    let inputs = format!(
+        "{}, {} or --duration {}",
+        largest("--from", &from),
+        to.as_deref()
+            .map_or_else(|| "--to-ee".to_owned(), |t| largest("--to", t)),
+        traj.duration()
+    );
+    ensure_finite(
+        [
+            ("rotational disturbance", metrics.rotational_disturbance_rad),
+            ("peak |ω|", metrics.peak_omega_rad_s),
+            ("peak wheel torque", metrics.peak_wheel_torque_nm),
+            ("peak wheel momentum", metrics.peak_wheel_momentum_nms),
+            ("joint path length", metrics.path_length_rad),
+            ("peak joint speed", metrics.peak_joint_speed),
+            ("peak joint acceleration", metrics.peak_joint_acceleration),
+            ("end-effector error", ee_error),
+        ]
+        .into_iter()
+        .chain(traj.q.iter().flatten().map(|&v| ("trajectory position", v)))
+        .chain(traj.qd.iter().flatten().map(|&v| ("trajectory rate", v)))
+        .chain(
+            traj.qdd
+                .iter()
+                .flatten()
+                .map(|&v| ("trajectory acceleration", v)),
+        ),
+        &inputs,
+    )?;
     if let Some(path) = &args.out {
         let nm: Vec<&str> = traj.joint_names.iter().map(String::as_str).collect();
         edm_map::pathfile::write_path_csv(path, &nm, &traj.t, &traj.q)?;

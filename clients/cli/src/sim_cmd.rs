@@ -107,6 +107,11 @@ struct ClipSummary {
     max_clipped_nm: f64,
 }
 
+/// Most steps one `edm sim` run may take (2.8 hours of simulated time at the default 1 ms
+/// step), so a huge `--settle` or trajectory time is
+/// an error instead of an endless run.
+const MAX_SIM_STEPS: u64 = 10_000_000;
+
 pub(crate) fn run(args: SimArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.settle.is_finite() && args.settle >= 0.0,
@@ -144,10 +149,26 @@ pub(crate) fn run(args: SimArgs) -> anyhow::Result<()> {
     if let Some(f) = args.feedback {
         config.wheels.attitude_feedback = f == OnOff::On;
     }
-    let end = trajectory.end_time().max(0.0) + args.settle;
+    let last = trajectory.end_time();
+    anyhow::ensure!(
+        last > 0.0,
+        "the trajectory {} ends at t = {last} s: the simulation starts at t = 0 s, so there \
+         is nothing to simulate (shift its times)",
+        args.trajectory.display()
+    );
+    let end = last + args.settle;
     let mut sim = Simulator::with_trajectory(model, &config, trajectory.into())
         .context("setting up the simulator")?;
-    let steps = (end / sim.step_s()).ceil() as u64;
+    let steps_f = (end / sim.step_s()).ceil();
+    anyhow::ensure!(
+        steps_f <= MAX_SIM_STEPS as f64,
+        "{end:e} s (the trajectory's {last:e} s + --settle {:e} s) at a step of {:e} s is \
+         {steps_f:e} steps, more than the limit of {MAX_SIM_STEPS}: shorten --settle or the \
+         trajectory, or lengthen the step",
+        args.settle,
+        sim.step_s()
+    );
+    let steps = steps_f as u64;
     let progress = (std::io::stderr().is_terminal() && steps >= 20_000).then(|| {
         let bar = indicatif::ProgressBar::new(steps);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -214,11 +235,39 @@ fn print(args: &SimArgs, config: &SimConfig, sim: &Simulator, wall: f64) -> anyh
         .iter()
         .filter(|c| c.to == "saturated")
         .collect();
-    let rtf = if wall > 0.0 {
-        s.time_s / wall
-    } else {
-        f64::INFINITY
-    };
+    // A run too short to time has no real-time factor (not an infinite one).
+    let rtf = (wall > 0.0).then(|| s.time_s / wall);
+    crate::values::ensure_finite(
+        [("simulated time", s.time_s)]
+            .into_iter()
+            .chain(s.attitude_wxyz.iter().map(|&v| ("attitude", v)))
+            .chain(s.position_n_m.iter().map(|&v| ("spacecraft position", v)))
+            .chain(s.velocity_b_m_s.iter().map(|&v| ("spacecraft velocity", v)))
+            .chain(
+                s.angular_velocity_b_rad_s
+                    .iter()
+                    .map(|&v| ("spacecraft angular velocity", v)),
+            )
+            .chain(
+                s.q.iter()
+                    .chain(&s.qd)
+                    .chain(&s.qdd)
+                    .map(|&v| ("joint state", v)),
+            )
+            .chain(s.wheel_speed_rad_s.iter().map(|&v| ("wheel speed", v)))
+            .chain(
+                s.wheel_momentum_n_m_s
+                    .iter()
+                    .map(|&v| ("wheel momentum", v)),
+            )
+            .chain([
+                ("rotational fuel", fuel.rotational_kg),
+                ("translational fuel", fuel.translational_kg),
+                ("rotational disturbance", s.rotational_disturbance_rad),
+                ("largest attitude error", m.max_attitude_error_rad),
+            ]),
+        &format!("the trajectory {} or the config", args.trajectory.display()),
+    )?;
     let feedforward = match (sim.mode().has_wheels(), config.wheels.feedforward) {
         (false, _) => "n/a",
         (true, Feedforward::Kernel) => "on",
@@ -345,7 +394,10 @@ fn print(args: &SimArgs, config: &SimConfig, sim: &Simulator, wall: f64) -> anyh
                     c.wheel, wheel_names[c.wheel], c.kind, c.time_s
                 );
             }
-            println!("wall time {wall:.3} s ({rtf:.0}× real time)");
+            match rtf {
+                Some(rtf) => println!("wall time {wall:.3} s ({rtf:.0}× real time)"),
+                None => println!("wall time {wall:.3} s"),
+            }
         }
     }
     Ok(())

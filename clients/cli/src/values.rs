@@ -35,6 +35,30 @@ pub(crate) fn parse_joint_vector(
     Ok(values)
 }
 
+/// Fails if a result is not finite, naming it and the inputs that produced it: no command
+/// prints a NaN or an infinity as if it were a result. `inputs` names the options (and, when
+/// useful, their largest magnitude), e.g. "--qd (largest |value| 1e200)".
+pub(crate) fn ensure_finite<'a>(
+    results: impl IntoIterator<Item = (&'a str, f64)>,
+    inputs: &str,
+) -> anyhow::Result<()> {
+    for (what, value) in results {
+        if !value.is_finite() {
+            bail!(
+                "the {what} is not finite ({value}): the computation overflowed double \
+                 precision; {inputs} are too large"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// "--qd (largest |value| 1e200)": an option with its largest magnitude, for error messages.
+pub(crate) fn largest(option: &str, values: &[f64]) -> String {
+    let m = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    format!("{option} (largest |value| {m:e})")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -68,5 +92,66 @@ mod tests {
                 .to_string()
                 .contains("not finite")
         );
+    }
+
+    #[test]
+    fn non_finite_results_are_errors_naming_the_result_and_the_inputs() {
+        assert!(ensure_finite([("a", 1.0), ("b", -1e300)], "--q").is_ok());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let e = ensure_finite([("a", 1.0), ("wheel torque", bad)], "--qd")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("wheel torque") && e.contains("--qd"), "{e}");
+        }
+        assert_eq!(
+            largest("--qd", &[1.0, -1e200]),
+            "--qd (largest |value| 1e200)"
+        );
+    }
+
+    /// SplitMix64, seeded: a failure replays.
+    fn next(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    #[test]
+    fn generated_vectors_round_trip_and_generated_garbage_fails_cleanly() {
+        let names = ["a", "b", "c"];
+        let mut state = 0x5eed_0016;
+        for _ in 0..2000 {
+            // Finite values of any magnitude, printed as Rust prints them, parse back exactly.
+            let v: Vec<f64> = (0..3)
+                .map(|_| f64::from_bits(next(&mut state)))
+                .map(|x| if x.is_finite() { x } else { 1.5 })
+                .collect();
+            let text = v
+                .iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(",");
+            assert_eq!(parse_joint_vector("--q", &text, 3, &names).unwrap(), v);
+            // Random pieces: either exactly three finite numbers or an error naming --q.
+            const PIECES: &[&str] = &[
+                "1", "-2.5", "1e308", "1e309", "nan", "inf", "-inf", "", " ", ",", "x", "0x1",
+                "1e", "--1", "+3", "1_0", "١", "1.0.0", "5e-324",
+            ];
+            let count = 1 + (next(&mut state) % 6) as usize;
+            let text: String = (0..count)
+                .map(|_| PIECES[(next(&mut state) % PIECES.len() as u64) as usize])
+                .collect::<Vec<_>>()
+                .join(if next(&mut state).is_multiple_of(2) {
+                    ","
+                } else {
+                    ""
+                });
+            match parse_joint_vector("--q", &text, 3, &names) {
+                Ok(v) => assert!(v.len() == 3 && v.iter().all(|x| x.is_finite()), "{text}"),
+                Err(e) => assert!(e.to_string().starts_with("--q"), "{text}: {e}"),
+            }
+        }
     }
 }

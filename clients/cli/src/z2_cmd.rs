@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, Vector3};
 use serde_json::json;
 
 use crate::Format;
-use crate::values::parse_joint_vector;
+use crate::values::{ensure_finite, largest, parse_joint_vector};
 
 #[derive(Debug, Args)]
 pub(crate) struct Z2Args {
@@ -62,6 +62,29 @@ pub(crate) fn run(args: Z2Args) -> anyhow::Result<()> {
         },
     )
     .context("evaluating the kernel")?;
+    let inputs = format!(
+        "{}, {} or {}",
+        largest("--q", &q),
+        largest("--qd", &qd),
+        largest("--qdd", &qdd)
+    );
+    ensure_finite(
+        ws.z()
+            .iter()
+            .map(|&v| ("Z matrix", v))
+            .chain(ws.singular_values().iter().map(|&v| ("singular value", v))),
+        &inputs,
+    )?;
+    ensure_finite(
+        [
+            ("ω disturbance", ws.omega_b()),
+            ("wheel momentum", ws.wheel_momentum_b()),
+            ("wheel torque", ws.wheel_torque_b()),
+        ]
+        .into_iter()
+        .flat_map(|(what, v)| v.iter().map(move |&x| (what, x)).collect::<Vec<_>>()),
+        &inputs,
+    )?;
     let z2 = ws.z2().into_owned();
     let null = ws.null_basis().into_owned();
     let null_vectors: Vec<Vec<f64>> = null

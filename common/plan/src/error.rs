@@ -18,6 +18,15 @@ pub enum PlanError {
     },
     #[error("{0} must be finite and positive")]
     NotPositive(&'static str),
+    #[error(
+        "a duration of {duration_s:e} s sampled every {sample_period_s:e} s needs more than \
+         {limit} samples"
+    )]
+    TooManySamples {
+        duration_s: f64,
+        sample_period_s: f64,
+        limit: usize,
+    },
     #[error("method '{method}' needs {needs}")]
     Unsupported { method: &'static str, needs: String },
     #[error("frame index {0} is out of range")]

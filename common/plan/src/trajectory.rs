@@ -56,13 +56,13 @@ impl Default for Timing {
     }
 }
 
-/// Traverses `path` with `timing`: `s(t) = L · u(t / T)`, `q̇ = q'(s) ṡ`,
-/// `q̈ = q''(s) ṡ² + q'(s) s̈`.
-pub fn time_parameterize(
-    path: &mut dyn JointPath,
-    timing: Timing,
-    joint_names: Vec<String>,
-) -> Result<Trajectory, PlanError> {
+/// Most samples a trajectory may have (each holds q, q̇ and q̈ for every joint): far above
+/// any real plan (1 kHz for 15 minutes), far below what would exhaust memory.
+pub const MAX_TRAJECTORY_SAMPLES: usize = 1_000_000;
+
+/// The number of samples `timing` asks for (both ends included), checked against
+/// [`MAX_TRAJECTORY_SAMPLES`] before anything is allocated.
+pub fn sample_count(timing: &Timing) -> Result<usize, PlanError> {
     let t_total = timing.duration_s;
     if !(t_total.is_finite() && t_total > 0.0) {
         return Err(PlanError::NotPositive("duration"));
@@ -70,7 +70,28 @@ pub fn time_parameterize(
     if !(timing.sample_period_s.is_finite() && timing.sample_period_s > 0.0) {
         return Err(PlanError::NotPositive("sample period"));
     }
-    let count = ((t_total / timing.sample_period_s).ceil() as usize).max(2) + 1;
+    // In floating point: the quotient may be far beyond usize (1e308 s / 1 ms).
+    let intervals = (t_total / timing.sample_period_s).ceil().max(2.0);
+    // Never NaN: both operands are finite and positive (the quotient may be +inf).
+    if intervals >= MAX_TRAJECTORY_SAMPLES as f64 {
+        return Err(PlanError::TooManySamples {
+            duration_s: t_total,
+            sample_period_s: timing.sample_period_s,
+            limit: MAX_TRAJECTORY_SAMPLES,
+        });
+    }
+    Ok(intervals as usize + 1)
+}
+
+/// Traverses `path` with `timing`: `s(t) = L · u(t / T)`, `q̇ = q'(s) ṡ`,
+/// `q̈ = q''(s) ṡ² + q'(s) s̈`.
+pub fn time_parameterize(
+    path: &mut dyn JointPath,
+    timing: Timing,
+    joint_names: Vec<String>,
+) -> Result<Trajectory, PlanError> {
+    let count = sample_count(&timing)?;
+    let t_total = timing.duration_s;
     let l = path.length();
     let taus: Vec<f64> = (0..count).map(|k| k as f64 / (count - 1) as f64).collect();
     let evals: Vec<(f64, f64, f64)> = taus
@@ -107,4 +128,59 @@ pub fn time_parameterize(
         traj.q.push(p.q);
     }
     Ok(traj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timing(duration_s: f64, sample_period_s: f64) -> Timing {
+        Timing {
+            duration_s,
+            sample_period_s,
+            ..Timing::default()
+        }
+    }
+
+    #[test]
+    fn sample_counts_include_both_ends_and_have_a_floor_of_three() {
+        assert_eq!(sample_count(&timing(1.0, 1e-3)).unwrap(), 1001);
+        assert_eq!(sample_count(&timing(1.0, 0.3)).unwrap(), 5);
+        assert_eq!(sample_count(&timing(1.0, 10.0)).unwrap(), 3);
+    }
+
+    #[test]
+    fn huge_or_degenerate_timings_are_errors_not_panics_or_allocations() {
+        for (d, p) in [
+            (1e308, 1e-3),
+            (1.0, 1e-300),
+            (1.0, 1e-9),
+            (1e3, 1e-3 + 1e-12),
+        ] {
+            let e = sample_count(&timing(d, p)).unwrap_err();
+            assert!(
+                matches!(e, PlanError::TooManySamples { .. }),
+                "{d} {p}: {e}"
+            );
+        }
+        // At the limit loads; one sample more does not.
+        let max = MAX_TRAJECTORY_SAMPLES as f64;
+        assert_eq!(
+            sample_count(&timing(max - 1.0, 1.0)).unwrap(),
+            MAX_TRAJECTORY_SAMPLES
+        );
+        assert!(sample_count(&timing(max, 1.0)).is_err());
+        for (d, p) in [
+            (0.0, 1e-3),
+            (-1.0, 1e-3),
+            (f64::NAN, 1e-3),
+            (1.0, 0.0),
+            (1.0, f64::INFINITY),
+        ] {
+            assert!(matches!(
+                sample_count(&timing(d, p)),
+                Err(PlanError::NotPositive(_))
+            ));
+        }
+    }
 }

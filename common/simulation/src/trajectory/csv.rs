@@ -8,6 +8,15 @@ use std::io::Read;
 use super::TrajectoryError;
 use super::spline::SplineTrajectory;
 
+/// Largest magnitude of a time (s) or position (rad or m) in a trajectory CSV: 1e9 s is 31
+/// years, 1e9 rad or m is no arm; beyond it, the spline's derivatives (value / Δt²) may
+/// overflow.
+pub const MAX_CSV_MAGNITUDE: f64 = 1e9;
+
+/// Smallest time between two rows (s): with positions bounded by [`MAX_CSV_MAGNITUDE`], the
+/// spline's accelerations (Δq / Δt²) stay finite.
+pub const MIN_CSV_TIME_STEP: f64 = 1e-9;
+
 /// Parses a trajectory for a model with joints `joint_names` (in model order); the result's
 /// values are in that order whatever the column order.
 pub fn parse_csv(
@@ -44,6 +53,14 @@ pub fn parse_csv(
                     column: name.to_owned(),
                 });
             }
+            if v.abs() > MAX_CSV_MAGNITUDE {
+                return Err(TrajectoryError::OutOfRange {
+                    line,
+                    column: name.to_owned(),
+                    value: v,
+                    limit: MAX_CSV_MAGNITUDE,
+                });
+            }
             match columns[c] {
                 None => time = v,
                 Some(j) => row[j] = v,
@@ -56,6 +73,16 @@ pub fn parse_csv(
                 line,
                 previous,
                 time,
+            });
+        }
+        if let Some(&previous) = times.last()
+            && time - previous < MIN_CSV_TIME_STEP
+        {
+            return Err(TrajectoryError::StepTooSmall {
+                line,
+                previous,
+                time,
+                min: MIN_CSV_TIME_STEP,
             });
         }
         times.push(time);
@@ -144,5 +171,69 @@ mod tests {
         assert!(err("t,shoulder,elbow\n0,0,x\n1,1,1\n").contains("'x'"));
         assert!(err("t,shoulder,elbow\n0,0\n").contains("CSV"));
         assert!(err("t,shoulder,elbow\n0,0,0\n").contains("at least 2"));
+        // Huge but finite: out of range, named, said once.
+        let e = err("t,shoulder,elbow\n0,0,0\n1,1e308,1\n");
+        assert!(
+            e.contains("line 3") && e.contains("'shoulder'") && e.contains("1e308"),
+            "{e}"
+        );
+        assert!(!e.contains("finite"), "{e}");
+        let e = err("t,shoulder,elbow\n0,0,0\n1e308,1,1\n");
+        assert!(e.contains("column 't'") && e.contains("beyond"), "{e}");
+    }
+
+    /// SplitMix64, seeded: a failure replays.
+    fn next(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    #[test]
+    fn generated_files_give_a_finite_trajectory_or_a_clear_error() {
+        const CELLS: &[&str] = &[
+            "0", "0.5", "1", "-1", "2", "1e9", "1e10", "1e308", "-1e308", "nan", "inf", "", "x",
+            "1e-300", "3.0", "#", "0.25",
+        ];
+        let mut state = 0x5eed_0017;
+        for _ in 0..1500 {
+            let rows = (next(&mut state) % 6) as usize;
+            let mut text = String::from("t,shoulder,elbow\n");
+            for r in 0..rows {
+                // Mostly increasing times, so that many files reach the spline.
+                let t = if next(&mut state).is_multiple_of(4) {
+                    CELLS[(next(&mut state) % CELLS.len() as u64) as usize].to_owned()
+                } else {
+                    format!("{}", r as f64 * 0.5)
+                };
+                let cells = 1 + (next(&mut state) % 3) as usize;
+                let rest: Vec<&str> = (0..cells)
+                    .map(|_| CELLS[(next(&mut state) % CELLS.len() as u64) as usize])
+                    .collect();
+                text += &format!("{t},{}\n", rest.join(","));
+            }
+            match parse_csv(text.as_bytes(), &NAMES) {
+                Ok(s) => {
+                    let (mut q, mut qd, mut qdd) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+                    for k in 0..=20 {
+                        let t = s.start_time() + (s.end_time() - s.start_time()) * k as f64 / 20.0;
+                        s.sample(t, Side::Left, &mut q, &mut qd, &mut qdd);
+                        assert!(
+                            q.iter().chain(&qd).chain(&qdd).all(|x| x.is_finite()),
+                            "{text}"
+                        );
+                    }
+                }
+                Err(e) => {
+                    let msg = e.to_string();
+                    assert!(
+                        msg.contains("trajectory") || msg.contains("sample"),
+                        "{msg}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -38,6 +38,27 @@ pub enum TrajectoryError {
     #[error("trajectory CSV line {line}, column '{column}': the value is not finite")]
     NonFinite { line: usize, column: String },
     #[error(
+        "trajectory CSV line {line}, column '{column}': {value:e} is beyond ±{limit:e} \
+         (s, rad or m)"
+    )]
+    OutOfRange {
+        line: usize,
+        column: String,
+        value: f64,
+        limit: f64,
+    },
+    #[error(
+        "trajectory CSV line {line}: time {time} s is only {:e} s after the previous row \
+         ({previous} s); rows must be at least {min:e} s apart",
+        time - previous
+    )]
+    StepTooSmall {
+        line: usize,
+        previous: f64,
+        time: f64,
+        min: f64,
+    },
+    #[error(
         "trajectory CSV line {line}: time {time} s does not increase (previous row: {previous} s); \
          times must be strictly increasing"
     )]
