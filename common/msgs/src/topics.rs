@@ -7,7 +7,7 @@
 pub enum Topic {
     /// [`crate::JointCommand`]: commander/planner → disturbance service, simulator.
     JointCommand,
-    /// [`crate::DisturbanceReport`]: disturbance service → monitors, planner.
+    /// [`crate::DisturbanceReport`]: disturbance service → monitors.
     DisturbanceReport,
     /// [`crate::WheelCommand`]: disturbance service → simulator / hardware.
     WheelCommand,

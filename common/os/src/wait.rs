@@ -83,16 +83,24 @@ mod tests {
 
     #[test]
     fn times_out_and_sees_a_readable_descriptor() {
-        let timer = crate::PeriodicTimer::new(2_000_000).unwrap();
-        let fd = raw_fd(&timer);
-        let start = crate::now_ns();
-        assert_eq!(wait_readable(&[fd], Some(100_000)).unwrap(), Woke::Timeout);
+        // A timer that cannot expire during the test: the short wait must time out.
+        let idle = crate::PeriodicTimer::new(60_000_000_000).unwrap();
         assert_eq!(
-            wait_readable(&[fd], Some(1_000_000_000)).unwrap(),
+            wait_readable(&[raw_fd(&idle)], Some(100_000)).unwrap(),
+            Woke::Timeout
+        );
+        // A 1 ms timer: the wait returns Ready because it expired (the timerfd has a count),
+        // not because the generous bound ran out.
+        let short = crate::PeriodicTimer::new(1_000_000).unwrap();
+        assert_eq!(
+            wait_readable(&[raw_fd(&short)], Some(60_000_000_000)).unwrap(),
             Woke::Ready
         );
-        let waited = crate::now_ns() - start;
-        assert!((1_900_000..900_000_000).contains(&waited), "{waited} ns");
+        let expired = short
+            .read()
+            .unwrap()
+            .expect("a readable timerfd has expirations");
+        assert!(expired.count >= 1);
         assert_eq!(wait_readable(&[], Some(1_000)).unwrap(), Woke::Timeout);
     }
 }
