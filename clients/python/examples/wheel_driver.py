@@ -45,9 +45,15 @@ class WheelDriver:
 
 def run(p: Pipeline, driver: WheelDriver, max_commands: int, idle_timeout_s: float) -> WheelDriver:
     """Serves wheel commands until `max_commands` (0: no limit) or none came for `idle_timeout_s`."""
+    last_sequence = 0
     for command in p.wheel_commands(timeout_s=idle_timeout_s):
         if command.output_mode != OutputMode.FEEDFORWARD or command.command_sequence == 0:
             continue  # the safe output before the first command, or while commands are stale
+        if command.command_sequence == last_sequence:
+            # The service republishes the newest command's output when it steps without a new
+            # command (housekeeping in on-command mode): the same torque, not another period.
+            continue
+        last_sequence = command.command_sequence
         driver.apply(command)
         p.publish_wheel_telemetry(driver.speeds_rad_s(), driver.momentum_nms)
         if max_commands and driver.commands >= max_commands:

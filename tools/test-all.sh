@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Every test of the repository, Rust and Python, on a fresh machine: fetches what the tests
+# need first (the real robot descriptions from PyPI wheels, a Python virtual environment with
+# the official iceoryx2 binding), then runs them. A test that cannot run fails; none skips.
+# Usage: tools/test-all.sh            (what .ci/run and the README call)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== robot descriptions for the model-loading tests (PyPI wheels)"
+tools/fetch-robot-urdfs.sh target/robot-urdfs
+export EDM_ROBOT_URDF_DIR="$PWD/target/robot-urdfs"
+export EDM_REQUIRE_ROBOT_URDFS=1
+
+echo "== Rust tests"
+cargo test --workspace --locked
+
+echo "== Python client tests against the real binaries (creates target/venv)"
+cargo build --workspace --bins --locked
+EDM_BIN_DIR="$PWD/target/debug" tools/python-tests.sh
