@@ -67,7 +67,7 @@ fn status(args: &StatusArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result<
                 "services": services,
                 "health": health.as_ref().map(render::health_json),
                 "model": info.as_ref().map(|i| json!({
-                    "name": edm_msgs::decode_name(&i.model_name),
+                    "name": edm_msgs::decode_text(&i.model_name),
                     "dof": i.dof,
                     "joint_names": i.joint_names(),
                     "wheel_count": i.wheel_count,
@@ -92,7 +92,7 @@ fn status(args: &StatusArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result<
                 Some(i) => println!(
                     "disturbance service: pid {}, model {} ({} joints: {}), {} wheels, period {} ns",
                     i.pid,
-                    edm_msgs::decode_name(&i.model_name),
+                    edm_msgs::decode_text(&i.model_name),
                     i.dof,
                     i.joint_names().join(", "),
                     i.wheel_count,

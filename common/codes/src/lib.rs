@@ -7,7 +7,7 @@
 //!
 //! Each enum has `ALL` (code order), `code()`, `from_code()` (a peer's integer is never
 //! trusted to be a valid variant), `name()` (stable snake_case for logs and JSON, also what
-//! `serde` writes).
+//! `serde` writes). The planner's codes are in [`plan`].
 
 macro_rules! code_enum {
     ($(#[$doc:meta])* $name:ident: $repr:ty { $($(#[$vdoc:meta])* $variant:ident = $value:expr => $text:expr),+ $(,)? }) => {
@@ -164,6 +164,9 @@ code_enum! {
         WheelClipped = 9 => "wheel_clipped",
     }
 }
+
+mod plan;
+pub use plan::{PlanBase, PlanGoal, PlanMethod, PlanProfile, PlanStatus};
 
 #[cfg(test)]
 mod tests {

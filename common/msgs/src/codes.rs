@@ -3,5 +3,6 @@
 //! message and its codes come from one crate.
 
 pub use edm_codes::{
-    CommandRejection, EventCode, LimitKind, OutputMode, REJECTION_REASONS, Severity, Source,
+    CommandRejection, EventCode, LimitKind, OutputMode, PlanBase, PlanGoal, PlanMethod,
+    PlanProfile, PlanStatus, REJECTION_REASONS, Severity, Source,
 };

@@ -14,7 +14,10 @@ pub mod event_queue;
 pub mod messages;
 pub mod topics;
 
-pub use codes::{CommandRejection, EventCode, LimitKind, OutputMode, Severity, Source};
+pub use codes::{
+    CommandRejection, EventCode, LimitKind, OutputMode, PlanBase, PlanGoal, PlanMethod,
+    PlanProfile, PlanStatus, Severity, Source,
+};
 pub use event_queue::{EventQueue, Occurrence};
 pub use messages::*;
 pub use topics::{Topic, Topics, TopicsError};

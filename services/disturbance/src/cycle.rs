@@ -8,7 +8,7 @@ use edm_msgs::codes::REJECTION_REASONS;
 use edm_msgs::{
     CommandRejection, DisturbanceReport, EventCode, Health, JointCommand, MAX_JOINTS,
     ModelInfoResponse, OutputMode, SaturationWarning, Severity, WheelCommand, WheelTelemetry,
-    encode_name,
+    encode_text,
 };
 use edm_wheels::Transition;
 use nalgebra::Vector3;
@@ -356,9 +356,9 @@ impl DisturbanceCycle {
         info.pid = std::process::id();
         info.dof = self.model.dof() as u32;
         info.wheel_count = self.wheels.cluster().len() as u32;
-        info.model_name = encode_name(self.model.name());
+        info.model_name = encode_text(self.model.name());
         for (j, name) in self.model.joint_names().enumerate() {
-            info.joint_names[j] = encode_name(name);
+            info.joint_names[j] = encode_text(name);
             info.position_min[j] = b.position_min[j];
             info.position_max[j] = b.position_max[j];
             info.velocity_max[j] = b.velocity_max[j];

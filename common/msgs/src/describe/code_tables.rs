@@ -23,40 +23,6 @@ macro_rules! named_table {
     };
 }
 
-/// The planner's codes have no `name()`: their variant names, in snake_case.
-macro_rules! debug_table {
-    ($t:ident, $meaning:expr) => {
-        CodeTable {
-            name: stringify!($t),
-            repr: Scalar::U8,
-            meaning: $meaning,
-            values: $t::ALL
-                .iter()
-                .map(|v| CodeValue {
-                    name: snake_case(&format!("{v:?}")),
-                    code: u64::from(v.code()),
-                })
-                .collect(),
-        }
-    };
-}
-
-/// `HotSpot` → `hot_spot`.
-fn snake_case(camel: &str) -> String {
-    let mut out = String::with_capacity(camel.len() + 4);
-    for (i, c) in camel.chars().enumerate() {
-        if c.is_ascii_uppercase() {
-            if i > 0 {
-                out.push('_');
-            }
-            out.push(c.to_ascii_lowercase());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
-
 /// Every code table carried in a message field.
 pub fn code_tables() -> Vec<CodeTable> {
     vec![
@@ -74,27 +40,21 @@ pub fn code_tables() -> Vec<CodeTable> {
         named_table!(OutputMode, U8, "what the service's outputs are based on"),
         named_table!(Source, U8, "which kind of process published an event"),
         named_table!(EventCode, U16, "what an event reports"),
-        debug_table!(PlanMethod, "how a plan request wants the path found"),
-        debug_table!(PlanProfile, "velocity profile along the path"),
-        debug_table!(
+        named_table!(PlanMethod, U8, "how a plan request wants the path found"),
+        named_table!(PlanProfile, U8, "velocity profile along the path"),
+        named_table!(
             PlanBase,
+            U8,
             "what the spacecraft does during an end-effector goal"
         ),
-        debug_table!(PlanGoal, "which goal a plan request gives"),
-        debug_table!(PlanStatus, "the outcome of a plan request"),
+        named_table!(PlanGoal, U8, "which goal a plan request gives"),
+        named_table!(PlanStatus, U8, "the outcome of a plan request"),
     ]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn snake_case_of_variant_names() {
-        assert_eq!(snake_case("HotSpot"), "hot_spot");
-        assert_eq!(snake_case("Held"), "held");
-        assert_eq!(snake_case("ZeroDisturbance"), "zero_disturbance");
-    }
 
     #[test]
     fn tables_hold_every_value_with_its_code() {

@@ -1,0 +1,67 @@
+//! Joint commands: the arm's commanded motion (`Topic::JointCommands`).
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use super::{J, live};
+
+/// A joint command: where the arm is commanded to be, how fast and how it accelerates.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::JointCommand::v1")]
+pub struct JointCommand {
+    /// Strictly increasing per commander.
+    pub sequence: u64,
+    /// When the commander produced it (ns, CLOCK_MONOTONIC).
+    pub stamp_ns: u64,
+    /// Number of joints used in the arrays.
+    pub dof: u32,
+    pub reserved: u32,
+    /// Joint positions (rad or m), model joint order.
+    pub q: [f64; J],
+    /// Joint rates (rad/s or m/s).
+    pub qd: [f64; J],
+    /// Joint accelerations (rad/s² or m/s²).
+    pub qdd: [f64; J],
+}
+
+impl JointCommand {
+    pub const ZERO: JointCommand = JointCommand {
+        sequence: 0,
+        stamp_ns: 0,
+        dof: 0,
+        reserved: 0,
+        q: [0.0; J],
+        qd: [0.0; J],
+        qdd: [0.0; J],
+    };
+    /// A command from slices; `None` if they differ in length or exceed the capacity.
+    pub fn new(
+        sequence: u64,
+        stamp_ns: u64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Option<JointCommand> {
+        let n = q.len();
+        if n > J || qd.len() != n || qdd.len() != n {
+            return None;
+        }
+        let mut c = JointCommand::ZERO;
+        c.sequence = sequence;
+        c.stamp_ns = stamp_ns;
+        c.dof = n as u32;
+        c.q[..n].copy_from_slice(q);
+        c.qd[..n].copy_from_slice(qd);
+        c.qdd[..n].copy_from_slice(qdd);
+        Some(c)
+    }
+    pub fn q(&self) -> &[f64] {
+        &self.q[..live(self.dof, J)]
+    }
+    pub fn qd(&self) -> &[f64] {
+        &self.qd[..live(self.dof, J)]
+    }
+    pub fn qdd(&self) -> &[f64] {
+        &self.qdd[..live(self.dof, J)]
+    }
+}

@@ -1,0 +1,153 @@
+//! What the disturbance service publishes: its report, the wheel command and saturation
+//! warnings.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use super::{J, W, live};
+
+/// What the disturbance service computed for one command.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::DisturbanceReport::v1")]
+pub struct DisturbanceReport {
+    /// The command this was computed from.
+    pub command_sequence: u64,
+    pub command_stamp_ns: u64,
+    /// When the computation finished (ns, CLOCK_MONOTONIC).
+    pub compute_stamp_ns: u64,
+    /// Kernel time for this report (ns).
+    pub compute_time_ns: u64,
+    pub dof: u32,
+    pub rank: u32,
+    pub nullity: u32,
+    /// [`crate::OutputMode`] code.
+    pub output_mode: u8,
+    pub reserved: [u8; 3],
+    /// `Z2` row-major: `z2[axis][joint]`, rad of spacecraft rotation per unit joint motion.
+    pub z2: [[f64; J]; 3],
+    /// Descending; `min(dof, 3)` valid, the rest zero.
+    pub singular_values: [f64; 3],
+    /// The largest singular value: the hot-spot index (rad/rad).
+    pub sigma_max: f64,
+    /// `null_basis[k][joint]`: the k-th orthonormal basis vector of `Ker(Z2)`, `k < nullity`.
+    pub null_basis: [[f64; J]; J],
+    /// `ω_b = Z2 q̇` (rad/s).
+    pub omega_b_rad_s: [f64; 3],
+    /// `h_w,b = S Z2 q̇` (N·m·s).
+    pub wheel_momentum_b_nms: [f64; 3],
+    /// `τ_w,b = d/dt h_w,b` (N·m), torque on the rotors.
+    pub wheel_torque_b_nm: [f64; 3],
+}
+
+impl DisturbanceReport {
+    pub const ZERO: DisturbanceReport = DisturbanceReport {
+        command_sequence: 0,
+        command_stamp_ns: 0,
+        compute_stamp_ns: 0,
+        compute_time_ns: 0,
+        dof: 0,
+        rank: 0,
+        nullity: 0,
+        output_mode: 0,
+        reserved: [0; 3],
+        z2: [[0.0; J]; 3],
+        singular_values: [0.0; 3],
+        sigma_max: 0.0,
+        null_basis: [[0.0; J]; J],
+        omega_b_rad_s: [0.0; 3],
+        wheel_momentum_b_nms: [0.0; 3],
+        wheel_torque_b_nm: [0.0; 3],
+    };
+    /// Row `axis` of `Z2` (x, y, z = 0, 1, 2).
+    pub fn z2_row(&self, axis: usize) -> &[f64] {
+        &self.z2[axis.min(2)][..live(self.dof, J)]
+    }
+    /// The k-th null-space basis vector.
+    pub fn null_vector(&self, k: usize) -> &[f64] {
+        &self.null_basis[k.min(J - 1)][..live(self.dof, J)]
+    }
+    pub fn singular_values(&self) -> &[f64] {
+        &self.singular_values[..live(self.dof, 3)]
+    }
+}
+
+/// The feedforward wheel command, before and after limits.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::WheelCommand::v1")]
+pub struct WheelCommand {
+    pub command_sequence: u64,
+    pub command_stamp_ns: u64,
+    pub compute_stamp_ns: u64,
+    pub wheel_count: u32,
+    /// [`crate::OutputMode`] code.
+    pub output_mode: u8,
+    pub reserved: [u8; 3],
+    /// Body torque the rotors should receive, `τ_w,b` (N·m); zero in safe mode.
+    pub torque_b_nm: [f64; 3],
+    /// Per wheel, `G⁺ τ_w,b` (N·m).
+    pub commanded_nm: [f64; W],
+    /// Per wheel after the limits (N·m): what to apply.
+    pub applied_nm: [f64; W],
+    /// Per wheel, which limits acted (bits: 1 torque, 2 minimum torque, 4 power, 8 speed).
+    pub limit_flags: [u8; W],
+    /// Estimated rotor momentum (N·m·s).
+    pub momentum_nms: [f64; W],
+    /// Estimated rotor speed relative to the spacecraft (rad/s).
+    pub speed_rad_s: [f64; W],
+}
+
+impl WheelCommand {
+    pub const ZERO: WheelCommand = WheelCommand {
+        command_sequence: 0,
+        command_stamp_ns: 0,
+        compute_stamp_ns: 0,
+        wheel_count: 0,
+        output_mode: 0,
+        reserved: [0; 3],
+        torque_b_nm: [0.0; 3],
+        commanded_nm: [0.0; W],
+        applied_nm: [0.0; W],
+        limit_flags: [0; W],
+        momentum_nms: [0.0; W],
+        speed_rad_s: [0.0; W],
+    };
+    pub fn applied(&self) -> &[f64] {
+        &self.applied_nm[..live(self.wheel_count, W)]
+    }
+    pub fn commanded(&self) -> &[f64] {
+        &self.commanded_nm[..live(self.wheel_count, W)]
+    }
+}
+
+/// A wheel is approaching, or at, a limit.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::SaturationWarning::v1")]
+pub struct SaturationWarning {
+    pub stamp_ns: u64,
+    /// What is left of the limit, as a fraction (negative beyond it).
+    pub margin: f64,
+    /// Predicted time until the momentum/speed limit at the present torque (s); infinite if
+    /// not approaching.
+    pub time_to_saturation_s: f64,
+    /// [`crate::Severity`] code: caution, warning or saturated (info: cleared).
+    pub severity: u8,
+    /// [`crate::LimitKind`] code.
+    pub kind: u8,
+    /// Wheel index.
+    pub wheel: u8,
+    pub reserved: [u8; 5],
+}
+
+impl SaturationWarning {
+    pub const ZERO: SaturationWarning = SaturationWarning {
+        stamp_ns: 0,
+        margin: 0.0,
+        time_to_saturation_s: 0.0,
+        severity: 0,
+        kind: 0,
+        wheel: 0,
+        reserved: [0; 5],
+    };
+}

@@ -1,0 +1,208 @@
+//! Planning requests (request-response on `Topic::Plan`, served by `edm-planner`).
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use super::{J, decode_text, encode_text, live};
+use crate::codes::PlanStatus;
+
+/// Joint configurations a [`PlanResponse`] carries: the trajectory decimated to at most this
+/// many samples, evenly spaced in time, both ends included.
+pub const PLAN_WAYPOINTS: usize = 64;
+
+/// Bytes of the human-readable note of a [`PlanResponse`] (UTF-8, zero padded).
+pub const PLAN_NOTE_BYTES: usize = 256;
+
+/// A planning request: from a joint configuration to a joint or end-effector goal, over a
+/// duration, with a velocity profile; optionally streamed as [`JointCommand`]s.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::PlanRequest::v1")]
+pub struct PlanRequest {
+    /// Chosen by the client, echoed in the response.
+    pub request_id: u64,
+    /// Duration of the motion (s).
+    pub duration_s: f64,
+    /// Rate of the joint-command stream (Hz); also the trajectory's sample rate. 0: the
+    /// planner's default.
+    pub stream_rate_hz: f64,
+    /// Joints used in `from` and `to`.
+    pub dof: u32,
+    /// [`PlanMethod`] code.
+    pub method: u8,
+    /// [`PlanProfile`] code.
+    pub profile: u8,
+    /// [`PlanBase`] code (end-effector goals).
+    pub base: u8,
+    /// [`PlanGoal`] code.
+    pub goal_kind: u8,
+    /// 1: stream the trajectory on the joint-command topic; 0: only answer.
+    pub stream: u8,
+    /// Inertial axes of the end-effector goal: 2 (x, y) or 3.
+    pub ee_dims: u8,
+    pub reserved: [u8; 6],
+    /// Start configuration (rad or m), model joint order.
+    pub from: [f64; J],
+    /// Joint goal (rad or m) when `goal_kind` is joints.
+    pub to: [f64; J],
+    /// End-effector goal in inertial axes (m), spacecraft at the inertial origin with body
+    /// axes = inertial axes at the start.
+    pub goal_ee_n_m: [f64; 3],
+}
+
+impl PlanRequest {
+    pub const ZERO: PlanRequest = PlanRequest {
+        request_id: 0,
+        duration_s: 0.0,
+        stream_rate_hz: 0.0,
+        dof: 0,
+        method: 0,
+        profile: 0,
+        base: 0,
+        goal_kind: 0,
+        stream: 0,
+        ee_dims: 0,
+        reserved: [0; 6],
+        from: [0.0; J],
+        to: [0.0; J],
+        goal_ee_n_m: [0.0; 3],
+    };
+    pub fn from(&self) -> &[f64] {
+        &self.from[..live(self.dof, J)]
+    }
+    pub fn to(&self) -> &[f64] {
+        &self.to[..live(self.dof, J)]
+    }
+}
+
+/// The answer to a [`PlanRequest`].
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("edm::PlanResponse::v1")]
+pub struct PlanResponse {
+    /// The request's id.
+    pub request_id: u64,
+    /// Sequence of the first streamed [`JointCommand`] (0 when nothing is streamed).
+    pub stream_first_sequence: u64,
+    /// Period of the stream and of the trajectory's samples (ns).
+    pub sample_period_ns: u64,
+    /// Duration of the trajectory (s).
+    pub duration_s: f64,
+    /// `∫|Z2 q̇| dt` (rad) over the trajectory.
+    pub rotational_disturbance_rad: f64,
+    /// Largest `|Z2 q̇|` (rad/s).
+    pub peak_omega_rad_s: f64,
+    /// Largest feedforward wheel torque `|τ_w,b|` (N·m) and momentum `|h_w,b|` (N·m·s).
+    pub peak_wheel_torque_nm: f64,
+    pub peak_wheel_momentum_nms: f64,
+    /// Joint-space length (rad or m).
+    pub path_length_rad: f64,
+    /// End-effector distance from the goal at the end (m); NaN without an end-effector goal.
+    pub ee_error_m: f64,
+    /// Samples of the trajectory (= streamed commands).
+    pub sample_count: u32,
+    /// Valid entries of `waypoints` and `waypoint_t_s`.
+    pub waypoint_count: u32,
+    pub dof: u32,
+    /// [`PlanStatus`] code.
+    pub status: u8,
+    /// 1 if the trajectory is being streamed.
+    pub streaming: u8,
+    /// Horizontal segments of a zero-disturbance end-effector path (stops in between), else 1.
+    pub segments: u8,
+    pub reserved: u8,
+    /// The last configuration (rad or m).
+    pub final_q: [f64; J],
+    /// Times (s) and configurations of the decimated trajectory.
+    pub waypoint_t_s: [f64; PLAN_WAYPOINTS],
+    pub waypoints: [[f64; J]; PLAN_WAYPOINTS],
+    /// Why it failed, or a short summary (UTF-8, zero padded).
+    pub note: [u8; PLAN_NOTE_BYTES],
+}
+
+impl PlanResponse {
+    pub const ZERO: PlanResponse = PlanResponse {
+        request_id: 0,
+        stream_first_sequence: 0,
+        sample_period_ns: 0,
+        duration_s: 0.0,
+        rotational_disturbance_rad: 0.0,
+        peak_omega_rad_s: 0.0,
+        peak_wheel_torque_nm: 0.0,
+        peak_wheel_momentum_nms: 0.0,
+        path_length_rad: 0.0,
+        ee_error_m: f64::NAN,
+        sample_count: 0,
+        waypoint_count: 0,
+        dof: 0,
+        status: 0,
+        streaming: 0,
+        segments: 0,
+        reserved: 0,
+        final_q: [0.0; J],
+        waypoint_t_s: [0.0; PLAN_WAYPOINTS],
+        waypoints: [[0.0; J]; PLAN_WAYPOINTS],
+        note: [0; PLAN_NOTE_BYTES],
+    };
+    pub fn final_q(&self) -> &[f64] {
+        &self.final_q[..live(self.dof, J)]
+    }
+    /// The k-th waypoint's joints.
+    pub fn waypoint(&self, k: usize) -> &[f64] {
+        &self.waypoints[k.min(PLAN_WAYPOINTS - 1)][..live(self.dof, J)]
+    }
+    /// The decoded status, if the code is one.
+    pub fn status(&self) -> Option<PlanStatus> {
+        PlanStatus::from_code(self.status)
+    }
+    /// Sets the note (truncated at a character boundary).
+    pub fn set_note(&mut self, text: &str) {
+        self.note = encode_text(text);
+    }
+    /// The note up to the first zero; invalid UTF-8 is replaced.
+    pub fn note(&self) -> String {
+        decode_text(&self.note)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codes::{PlanBase, PlanGoal, PlanMethod, PlanProfile};
+    use core::mem::{align_of, size_of};
+
+    #[test]
+    fn plan_layouts_and_names_are_fixed_and_versioned() {
+        // A change here is a wire-format change: bump the type name's version.
+        assert_eq!(size_of::<PlanRequest>(), 40 + 8 * (2 * J + 3));
+        assert_eq!(
+            size_of::<PlanResponse>(),
+            3 * 8 + 7 * 8 + 3 * 4 + 4 + 8 * J + 8 * PLAN_WAYPOINTS * (1 + J) + PLAN_NOTE_BYTES
+        );
+        assert_eq!(align_of::<PlanRequest>(), 8);
+        assert_eq!(align_of::<PlanResponse>(), 8);
+        // SAFETY: type_name only returns the literal from the derive.
+        let names = unsafe { [PlanRequest::type_name(), PlanResponse::type_name()] };
+        assert_eq!(names, ["edm::PlanRequest::v1", "edm::PlanResponse::v1"]);
+    }
+
+    #[test]
+    fn plan_codes_round_trip_and_unknown_codes_are_refused() {
+        for m in PlanMethod::ALL {
+            assert_eq!(PlanMethod::from_code(m.code()), Some(*m));
+        }
+        for s in PlanStatus::ALL {
+            assert_eq!(PlanStatus::from_code(s.code()), Some(*s));
+        }
+        assert_eq!(PlanProfile::from_code(3), None);
+        assert_eq!(PlanBase::from_code(2), None);
+        assert_eq!(PlanGoal::from_code(9), None);
+        let mut r = PlanResponse::ZERO;
+        r.set_note(&"ü".repeat(200));
+        assert_eq!(r.note(), "ü".repeat(128));
+        r.status = 77;
+        assert_eq!(r.status(), None);
+        let mut q = PlanRequest::ZERO;
+        q.dof = 1_000;
+        assert_eq!(q.from().len(), J);
+    }
+}
