@@ -118,8 +118,9 @@ enum edm_limit_kind {
     EDM_LIMIT_KIND_MOMENTUM = 1,
     EDM_LIMIT_KIND_SPEED = 2,
     EDM_LIMIT_KIND_POWER = 3,
+    EDM_LIMIT_KIND_MINIMUM_TORQUE = 4,
 };
-#define EDM_LIMIT_KIND_COUNT 4
+#define EDM_LIMIT_KIND_COUNT 5
 
 /* CommandRejection (u8): why a joint command was rejected; also the index into Health.rejected_by_reason. */
 enum edm_command_rejection {
