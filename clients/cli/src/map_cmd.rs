@@ -4,9 +4,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
+use edm_lines::{MapSlice, TraceOptions};
 use edm_map::{
-    FamilyOptions, MapSlice, SurfaceOptions, TraceOptions, compute_field2, compute_field3, export,
-    pathfile, trace_family, zero_disturbance_surface,
+    FamilyOptions, SurfaceOptions, compute_field2, compute_field3, export, pathfile, trace_family,
+    zero_disturbance_surface,
 };
 use edm_map_render::TerminalProgress;
 use edm_map_render::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale};

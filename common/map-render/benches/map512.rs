@@ -2,7 +2,8 @@
 //! zero-disturbance lines, and the PNG rendering (in memory), together and apart.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use edm_map::{FamilyOptions, MapSlice, NoProgress, TraceOptions, compute_field2, trace_family};
+use edm_lines::{MapSlice, TraceOptions};
+use edm_map::{FamilyOptions, NoProgress, compute_field2, trace_family};
 use edm_map_render::render::{AxisUnit, MapPicture, color_scale, render_rgb};
 
 fn bench(c: &mut Criterion) {

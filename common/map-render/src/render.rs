@@ -9,7 +9,8 @@ use std::sync::OnceLock;
 use plotters::coord::{ReverseCoordTranslate, Shift};
 use plotters::prelude::*;
 
-use edm_map::{Field2, ZeroLine};
+use edm_lines::ZeroLine;
+use edm_map::Field2;
 
 use crate::colormap::{sigma_color, tint};
 use crate::error::RenderError;

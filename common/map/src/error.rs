@@ -1,6 +1,7 @@
 //! Errors of the map library.
 
 use edm_dynamics::KernelError;
+use edm_lines::LineError;
 
 /// Everything that can go wrong while computing, tracing or writing a map.
 #[derive(Debug, thiserror::Error)]
@@ -9,14 +10,9 @@ pub enum MapError {
     Kernel(#[from] KernelError),
     #[error("a map spans 2 or 3 distinct joints, got {0:?}")]
     BadJointCount(Vec<usize>),
-    #[error("joint index {index} is out of range (the model has {dof} joints)")]
-    JointOutOfRange { index: usize, dof: usize },
-    #[error("joint {0} is listed twice")]
-    DuplicateJoint(usize),
-    #[error("the configuration has {got} values, the model has {expected} joints")]
-    WrongLength { expected: usize, got: usize },
-    #[error("range of axis {axis} is empty or not finite: [{lo}, {hi}]")]
-    BadRange { axis: usize, lo: f64, hi: f64 },
+    /// A slice could not be set up or a line not traced.
+    #[error(transparent)]
+    Lines(#[from] LineError),
     #[error("grid resolution must be at least 2 per axis, got {0}")]
     BadResolution(usize),
     #[error("the point {point:?} lies outside the map")]

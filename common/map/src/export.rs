@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::error::MapError;
 use crate::field::{Field2, Field3};
 use crate::surface::SurfaceMesh;
-use crate::trace::ZeroLine;
+use edm_lines::ZeroLine;
 
 fn writer(path: &Path) -> Result<csv::Writer<std::fs::File>, MapError> {
     csv::Writer::from_path(path).map_err(|e| MapError::csv(path, e))

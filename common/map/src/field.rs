@@ -7,9 +7,9 @@ use edm_model::Model;
 use rayon::prelude::*;
 
 use crate::error::MapError;
-use crate::local::{local2, local3, slice_columns};
 use crate::progress::Progress;
-use crate::slice::MapSlice;
+use edm_lines::MapSlice;
+use edm_lines::local::{local2, local3, slice_columns};
 
 /// Grid coordinates of axis `range` with `n ≥ 2` nodes, both ends included.
 pub fn grid_axis(range: (f64, f64), n: usize) -> Vec<f64> {

@@ -1,11 +1,10 @@
 //! The Enhanced Disturbance Map (Torres & Dubowsky): where in joint space arm motion disturbs
 //! the spacecraft attitude, and along which directions it does not.
 //!
-//! - [`slice`]: a map's axes (2 or 3 joints), their ranges and the values of the other joints.
-//! - [`local`]: `Z2` restricted to the axes at one point: σmax, σmin, zero-disturbance directions.
+//! Map slices, the local `Z2` analysis and single zero-disturbance lines are in `edm-lines`
+//! (shared with the planner).
 //! - [`field`]: σmax (and the zero-disturbance direction) on 2-D and 3-D grids, in parallel.
-//! - [`trace`]: zero-disturbance lines as curves (adaptive Dormand–Prince, consistent
-//!   orientation), single lines and evenly spaced families.
+//! - [`family`]: evenly spaced families of zero-disturbance lines.
 //! - [`surface`]: the zero-disturbance surface of a 3-joint map through a point, as a mesh.
 //! - [`export`]: CSV/JSON data and OBJ/PLY meshes; [`pathfile`]: joint-path CSV files;
 //! - [`progress`]: the progress-report trait of the long computations.
@@ -19,18 +18,14 @@
 
 pub mod error;
 pub mod export;
+pub mod family;
 pub mod field;
-pub mod local;
 pub mod pathfile;
 pub mod progress;
-pub mod slice;
 pub mod surface;
-pub mod trace;
 
 pub use error::MapError;
+pub use family::{FamilyOptions, trace_family};
 pub use field::{Field2, Field3, compute_field2, compute_field3};
 pub use progress::{NoProgress, Progress};
-pub use slice::MapSlice;
 pub use surface::{SurfaceMesh, SurfaceOptions, zero_disturbance_surface};
-
-pub use trace::{FamilyOptions, LineTracer, StopReason, TraceOptions, ZeroLine, trace_family};

@@ -5,7 +5,7 @@ use std::path::Path;
 use edm_model::Model;
 
 use crate::error::MapError;
-use crate::slice::MapSlice;
+use edm_lines::MapSlice;
 
 /// A path read from a CSV file: sample times (s) and, per sample, the values of the columns
 /// (in `columns` order, model joint indices).

@@ -23,9 +23,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::MapError;
-use crate::local::{Local3, local3, slice_columns};
 use crate::progress::Progress;
-use crate::slice::MapSlice;
+use edm_lines::MapSlice;
+use edm_lines::local::{Local3, local3, slice_columns};
 use edm_numeric::ode::{Dopri5, Tolerances};
 
 /// Settings of the surface construction. Lengths in map units (rad or m).

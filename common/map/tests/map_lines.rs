@@ -3,10 +3,8 @@
 
 use edm_dynamics::disturbance::disturbance_matrix;
 use edm_dynamics::{JointState, Workspace, evaluate};
-use edm_map::{
-    FamilyOptions, LineTracer, MapSlice, NoProgress, SurfaceOptions, TraceOptions, trace_family,
-    zero_disturbance_surface,
-};
+use edm_lines::{LineTracer, MapSlice, TraceOptions};
+use edm_map::{FamilyOptions, NoProgress, SurfaceOptions, trace_family, zero_disturbance_surface};
 use edm_testkit::shipped_model;
 
 #[test]
@@ -71,7 +69,7 @@ fn a_traced_line_ends_on_the_edge_or_closes() {
     let line = tr.trace_line([0.4, 1.2]).unwrap();
     println!("stops {:?}, length {:.4}", line.stops, line.length());
     for (end, p) in [(0, line.points[0]), (1, *line.points.last().unwrap())] {
-        if line.stops[end] == edm_map::StopReason::Edge {
+        if line.stops[end] == edm_lines::StopReason::Edge {
             let r = slice.ranges();
             let on = (0..2).any(|i| (p[i] - r[i].0).abs() < 1e-6 || (p[i] - r[i].1).abs() < 1e-6);
             assert!(on, "{p:?}");

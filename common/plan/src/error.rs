@@ -1,15 +1,15 @@
 //! Errors of the planner.
 
 use edm_dynamics::KernelError;
-use edm_map::MapError;
+use edm_lines::LineError;
 
 /// Everything that can go wrong while planning.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     #[error("the dynamics kernel failed")]
     Kernel(#[from] KernelError),
-    #[error("computing the disturbance map")]
-    Map(#[from] MapError),
+    #[error("tracing a zero-disturbance line")]
+    Lines(#[from] LineError),
     #[error("{what} has {got} values, expected {expected}")]
     WrongLength {
         what: &'static str,

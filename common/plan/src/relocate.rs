@@ -13,7 +13,7 @@
 use edm_dynamics::disturbance::disturbance_matrix;
 use edm_dynamics::jacobian::{frame_jacobian_fixed_base, frame_placement_b};
 use edm_dynamics::{JointState, Workspace, evaluate};
-use edm_map::{LineTracer, MapSlice, TraceOptions};
+use edm_lines::{LineTracer, MapSlice, TraceOptions};
 use edm_model::{FrameIndex, Model};
 use nalgebra::{DMatrix, Matrix2, Vector2, Vector3};
 use serde::Serialize;

@@ -4,10 +4,8 @@
 
 use std::path::Path;
 
-use edm_map::{
-    FamilyOptions, Field2, MapSlice, NoProgress, TraceOptions, ZeroLine, compute_field2,
-    trace_family,
-};
+use edm_lines::{MapSlice, TraceOptions, ZeroLine};
+use edm_map::{FamilyOptions, Field2, NoProgress, compute_field2, trace_family};
 use edm_map_render::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale, write_png};
 use edm_model::Model;
 

@@ -2,7 +2,7 @@
 
 use edm_model::Model;
 
-use crate::error::MapError;
+use crate::error::LineError;
 
 /// The joints a map spans (its axes, 2 or 3 of them), the range of each axis (rad for
 /// rotational joints, m for prismatic ones) and the full configuration `base_q` that holds
@@ -22,31 +22,31 @@ impl MapSlice {
         joints: &[usize],
         base_q: Vec<f64>,
         ranges: Vec<(f64, f64)>,
-    ) -> Result<MapSlice, MapError> {
+    ) -> Result<MapSlice, LineError> {
         let dof = model.dof();
         if !(2..=3).contains(&joints.len()) || ranges.len() != joints.len() {
-            return Err(MapError::BadJointCount(joints.to_vec()));
+            return Err(LineError::BadJointCount(joints.to_vec()));
         }
         for (a, &j) in joints.iter().enumerate() {
             if j >= dof {
-                return Err(MapError::JointOutOfRange { index: j, dof });
+                return Err(LineError::JointOutOfRange { index: j, dof });
             }
             if joints[..a].contains(&j) {
-                return Err(MapError::DuplicateJoint(j));
+                return Err(LineError::DuplicateJoint(j));
             }
         }
         if base_q.len() != dof {
-            return Err(MapError::WrongLength {
+            return Err(LineError::WrongLength {
                 expected: dof,
                 got: base_q.len(),
             });
         }
         if base_q.iter().any(|v| !v.is_finite()) {
-            return Err(MapError::OutsideMap { point: base_q });
+            return Err(LineError::OutsideMap { point: base_q });
         }
         for (axis, &(lo, hi)) in ranges.iter().enumerate() {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(MapError::BadRange { axis, lo, hi });
+                return Err(LineError::BadRange { axis, lo, hi });
             }
         }
         Ok(MapSlice {
@@ -63,7 +63,7 @@ impl MapSlice {
         joints: &[usize],
         base_q: Vec<f64>,
         default_half_range: f64,
-    ) -> Result<MapSlice, MapError> {
+    ) -> Result<MapSlice, LineError> {
         let ranges = joints
             .iter()
             .map(|&j| {

@@ -14,9 +14,8 @@ use edm_dynamics::disturbance::disturbance_matrix;
 use edm_model::Model;
 use serde::Serialize;
 
-use crate::error::MapError;
+use crate::error::LineError;
 use crate::local::{Local2, local2, slice_columns};
-use crate::progress::Progress;
 use crate::slice::MapSlice;
 use edm_numeric::ode::{Dopri5, Tolerances, next_step};
 
@@ -126,9 +125,9 @@ impl<'m> LineTracer<'m> {
         model: &'m Model,
         slice: &MapSlice,
         opts: TraceOptions,
-    ) -> Result<LineTracer<'m>, MapError> {
+    ) -> Result<LineTracer<'m>, LineError> {
         if slice.dims() != 2 {
-            return Err(MapError::BadJointCount(slice.joints().to_vec()));
+            return Err(LineError::BadJointCount(slice.joints().to_vec()));
         }
         Ok(LineTracer {
             model,
@@ -148,7 +147,7 @@ impl<'m> LineTracer<'m> {
     }
 
     /// σmax, σmin and the zero-disturbance direction at map point `c`.
-    pub fn local(&mut self, c: [f64; 2]) -> Result<Local2, MapError> {
+    pub fn local(&mut self, c: [f64; 2]) -> Result<Local2, LineError> {
         local_at(self.model, &self.slice, &mut self.ws, &mut self.q, &c)
     }
 
@@ -157,16 +156,16 @@ impl<'m> LineTracer<'m> {
         &mut self,
         c: [f64; 2],
         reference: [f64; 2],
-    ) -> Result<[f64; 2], MapError> {
+    ) -> Result<[f64; 2], LineError> {
         let l = self.local(c)?;
         let d = l
             .null_dir
-            .ok_or(MapError::Degenerate { point: c.to_vec() })?;
+            .ok_or(LineError::Degenerate { point: c.to_vec() })?;
         Ok(align(d, reference))
     }
 
     /// The whole line through `seed` (both ways), unless it closes first.
-    pub fn trace_line(&mut self, seed: [f64; 2]) -> Result<ZeroLine, MapError> {
+    pub fn trace_line(&mut self, seed: [f64; 2]) -> Result<ZeroLine, LineError> {
         self.trace_line_until(seed, &mut |_| false)
     }
 
@@ -176,14 +175,14 @@ impl<'m> LineTracer<'m> {
         &mut self,
         seed: [f64; 2],
         stop: &mut dyn FnMut([f64; 2]) -> bool,
-    ) -> Result<ZeroLine, MapError> {
+    ) -> Result<ZeroLine, LineError> {
         if !self.slice.contains(&seed) {
-            return Err(MapError::OutsideMap {
+            return Err(LineError::OutsideMap {
                 point: seed.to_vec(),
             });
         }
         let l = self.local(seed)?;
-        let d = l.null_dir.ok_or(MapError::Degenerate {
+        let d = l.null_dir.ok_or(LineError::Degenerate {
             point: seed.to_vec(),
         })?;
         let forward = self.trace_half(seed, d, l.sigma_max, stop)?;
@@ -226,7 +225,7 @@ impl<'m> LineTracer<'m> {
         dir: [f64; 2],
         sigma_seed: f64,
         stop: &mut dyn FnMut([f64; 2]) -> bool,
-    ) -> Result<Half, MapError> {
+    ) -> Result<Half, LineError> {
         let opts = self.opts;
         let mut half = Half {
             points: vec![seed],
@@ -316,7 +315,7 @@ impl<'m> LineTracer<'m> {
         c: [f64; 2],
         t: [f64; 2],
         h: f64,
-    ) -> Result<Option<(f64, f64)>, MapError> {
+    ) -> Result<Option<(f64, f64)>, LineError> {
         let LineTracer {
             model,
             slice,
@@ -326,11 +325,11 @@ impl<'m> LineTracer<'m> {
             opts,
         } = self;
         let mut alignment = 1.0f64;
-        let mut f = |_s: f64, y: &[f64], dy: &mut [f64]| -> Result<(), MapError> {
+        let mut f = |_s: f64, y: &[f64], dy: &mut [f64]| -> Result<(), LineError> {
             let l = local_at(model, slice, ws, q, y)?;
             let d = l
                 .null_dir
-                .ok_or(MapError::Degenerate { point: y.to_vec() })?;
+                .ok_or(LineError::Degenerate { point: y.to_vec() })?;
             let d = align(d, t);
             alignment = alignment.min(d[0] * t[0] + d[1] * t[1]);
             dy[0] = d[0];
@@ -339,7 +338,7 @@ impl<'m> LineTracer<'m> {
         };
         match ode.try_step(&mut f, 0.0, &c, h, &opts.tol) {
             Ok(err) => Ok(Some((err, alignment))),
-            Err(MapError::Degenerate { .. }) => Ok(None),
+            Err(LineError::Degenerate { .. }) => Ok(None),
             Err(e) => Err(e),
         }
     }
@@ -352,7 +351,7 @@ impl<'m> LineTracer<'m> {
         seed: [f64; 2],
         initial: [f64; 2],
         arcs: &[f64],
-    ) -> Result<Vec<[f64; 2]>, MapError> {
+    ) -> Result<Vec<[f64; 2]>, LineError> {
         let mut out = Vec::with_capacity(arcs.len());
         let mut c = seed;
         let mut t = self.direction_along(seed, initial)?;
@@ -364,11 +363,11 @@ impl<'m> LineTracer<'m> {
                 let step = h.min(remaining);
                 let (err, alignment) = self
                     .attempt(c, t, step)?
-                    .ok_or(MapError::Degenerate { point: c.to_vec() })?;
+                    .ok_or(LineError::Degenerate { point: c.to_vec() })?;
                 if err > 1.0 || alignment < MIN_STAGE_ALIGNMENT {
                     h = next_step(step, err.max(2.0), &self.opts.tol);
                     if h < self.opts.tol.h_min {
-                        return Err(MapError::Degenerate { point: c.to_vec() });
+                        return Err(LineError::Degenerate { point: c.to_vec() });
                     }
                     continue;
                 }
@@ -395,7 +394,7 @@ fn local_at(
     ws: &mut Workspace,
     q: &mut [f64],
     c: &[f64],
-) -> Result<Local2, MapError> {
+) -> Result<Local2, LineError> {
     slice.full_q(c, q);
     disturbance_matrix(model, ws, q)?;
     let cols = slice_columns(ws, slice.joints());
@@ -448,130 +447,4 @@ fn exit_fraction(slice: &MapSlice, a: [f64; 2], b: [f64; 2]) -> f64 {
 fn clamp_to(slice: &MapSlice, c: [f64; 2]) -> [f64; 2] {
     let r = slice.ranges();
     [c[0].clamp(r[0].0, r[0].1), c[1].clamp(r[1].0, r[1].1)]
-}
-
-/// Settings of an evenly spaced family of lines (Jobard–Lefer seeding, simplified).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FamilyOptions {
-    /// Separation of neighbouring lines as a fraction of each axis range.
-    pub separation: f64,
-    /// A line stops when it comes closer than `test_ratio · separation` to another line.
-    pub test_ratio: f64,
-}
-
-impl Default for FamilyOptions {
-    fn default() -> Self {
-        FamilyOptions {
-            separation: 1.0 / 28.0,
-            test_ratio: 0.5,
-        }
-    }
-}
-
-/// Occupancy grid of line points in normalised map coordinates (each axis range → [0, 1]).
-struct Occupancy {
-    cell: f64,
-    n: usize,
-    cells: Vec<Vec<[f64; 2]>>,
-}
-
-impl Occupancy {
-    fn new(cell: f64) -> Occupancy {
-        let n = (1.0 / cell).ceil() as usize + 1;
-        Occupancy {
-            cell,
-            n,
-            cells: vec![Vec::new(); n * n],
-        }
-    }
-    fn index(&self, u: [f64; 2]) -> (usize, usize) {
-        let f = |v: f64| ((v / self.cell).floor().max(0.0) as usize).min(self.n - 1);
-        (f(u[0]), f(u[1]))
-    }
-    fn insert(&mut self, u: [f64; 2]) {
-        let (i, j) = self.index(u);
-        self.cells[j * self.n + i].push(u);
-    }
-    fn near(&self, u: [f64; 2], radius: f64) -> bool {
-        let (i, j) = self.index(u);
-        let r = (radius / self.cell).ceil() as usize;
-        for jj in j.saturating_sub(r)..=(j + r).min(self.n - 1) {
-            for ii in i.saturating_sub(r)..=(i + r).min(self.n - 1) {
-                if self.cells[jj * self.n + ii]
-                    .iter()
-                    .any(|p| dist(*p, u) < radius)
-                {
-                    return true;
-                }
-            }
-        }
-        false
-    }
-}
-
-/// An evenly spaced family of zero-disturbance lines covering the map, the line through
-/// `through` (map coordinates) first if given. Lines are traced with the kernel directly (not
-/// from a grid), so their accuracy does not depend on any field resolution.
-pub fn trace_family(
-    model: &Model,
-    slice: &MapSlice,
-    family: FamilyOptions,
-    opts: TraceOptions,
-    through: Option<[f64; 2]>,
-    progress: &dyn Progress,
-) -> Result<Vec<ZeroLine>, MapError> {
-    let ranges = slice.ranges().to_vec();
-    let norm = |c: [f64; 2]| {
-        [
-            (c[0] - ranges[0].0) / (ranges[0].1 - ranges[0].0),
-            (c[1] - ranges[1].0) / (ranges[1].1 - ranges[1].0),
-        ]
-    };
-    let sep = family.separation.clamp(1e-3, 0.5);
-    let min_range = (ranges[0].1 - ranges[0].0).min(ranges[1].1 - ranges[1].0);
-    let mut opts = opts;
-    opts.tol.h_max = opts.tol.h_max.min(0.5 * sep * min_range);
-    let mut tracer = LineTracer::new(model, slice, opts)?;
-    let mut occupancy = Occupancy::new(sep);
-    let n_seed = (1.0 / sep).round() as usize;
-    let mut seeds: Vec<[f64; 2]> = Vec::new();
-    if let Some(c) = through {
-        seeds.push(c);
-    }
-    for j in 0..n_seed {
-        for i in 0..n_seed {
-            let u = [
-                (i as f64 + 0.5) / n_seed as f64,
-                (j as f64 + 0.5) / n_seed as f64,
-            ];
-            seeds.push([
-                ranges[0].0 + u[0] * (ranges[0].1 - ranges[0].0),
-                ranges[1].0 + u[1] * (ranges[1].1 - ranges[1].0),
-            ]);
-        }
-    }
-    progress.start("zero-disturbance lines", seeds.len() as u64);
-    let mut lines = Vec::new();
-    let d_test = family.test_ratio * sep;
-    for seed in seeds {
-        progress.advance(1);
-        if occupancy.near(norm(seed), 0.9 * sep) {
-            continue;
-        }
-        match tracer.local(seed)? {
-            Local2 {
-                null_dir: Some(_), ..
-            } => {}
-            _ => continue,
-        }
-        let occ = &occupancy;
-        let mut stop = |c: [f64; 2]| occ.near(norm(c), d_test);
-        let line = tracer.trace_line_until(seed, &mut stop)?;
-        for p in &line.points {
-            occupancy.insert(norm(*p));
-        }
-        lines.push(line);
-    }
-    progress.finish();
-    Ok(lines)
 }
