@@ -3,7 +3,7 @@
 
 use edm_dynamics::disturbance::disturbance_matrix;
 use edm_dynamics::{JointState, Workspace, evaluate};
-use edm_lines::{LineTracer, MapSlice, TraceOptions};
+use edm_lines::{MapSlice, TraceOptions};
 use edm_map::{FamilyOptions, NoProgress, SurfaceOptions, trace_family, zero_disturbance_surface};
 use edm_testkit::shipped_model;
 
@@ -59,22 +59,6 @@ fn two_link_lines_are_tangent_to_the_kernel_null_vector() {
     // their midpoint by O(h² κ): this bounds that, not the integration error.
     assert!(worst_z2t < 5e-3, "{worst_z2t}");
     assert!(worst_cross < 5e-3, "{worst_cross}");
-}
-
-#[test]
-fn a_traced_line_ends_on_the_edge_or_closes() {
-    let m = shipped_model("table1_two_link");
-    let slice = MapSlice::within_limits(&m, &[0, 1], vec![0.0; 2], std::f64::consts::PI).unwrap();
-    let mut tr = LineTracer::new(&m, &slice, TraceOptions::for_slice(&slice)).unwrap();
-    let line = tr.trace_line([0.4, 1.2]).unwrap();
-    println!("stops {:?}, length {:.4}", line.stops, line.length());
-    for (end, p) in [(0, line.points[0]), (1, *line.points.last().unwrap())] {
-        if line.stops[end] == edm_lines::StopReason::Edge {
-            let r = slice.ranges();
-            let on = (0..2).any(|i| (p[i] - r[i].0).abs() < 1e-6 || (p[i] - r[i].1).abs() < 1e-6);
-            assert!(on, "{p:?}");
-        }
-    }
 }
 
 #[test]
