@@ -109,23 +109,14 @@ mod tests {
         );
     }
 
-    /// SplitMix64, seeded: a failure replays.
-    fn next(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
     #[test]
     fn generated_vectors_round_trip_and_generated_garbage_fails_cleanly() {
         let names = ["a", "b", "c"];
-        let mut state = 0x5eed_0016;
+        let mut state = edm_testkit::random::Seeded::new(0x5eed_0016);
         for _ in 0..2000 {
             // Finite values of any magnitude, printed as Rust prints them, parse back exactly.
             let v: Vec<f64> = (0..3)
-                .map(|_| f64::from_bits(next(&mut state)))
+                .map(|_| f64::from_bits(state.next()))
                 .map(|x| if x.is_finite() { x } else { 1.5 })
                 .collect();
             let text = v
@@ -139,11 +130,11 @@ mod tests {
                 "1", "-2.5", "1e308", "1e309", "nan", "inf", "-inf", "", " ", ",", "x", "0x1",
                 "1e", "--1", "+3", "1_0", "١", "1.0.0", "5e-324",
             ];
-            let count = 1 + (next(&mut state) % 6) as usize;
+            let count = 1 + (state.next() % 6) as usize;
             let text: String = (0..count)
-                .map(|_| PIECES[(next(&mut state) % PIECES.len() as u64) as usize])
+                .map(|_| PIECES[(state.next() % PIECES.len() as u64) as usize])
                 .collect::<Vec<_>>()
-                .join(if next(&mut state).is_multiple_of(2) {
+                .join(if state.next().is_multiple_of(2) {
                     ","
                 } else {
                     ""

@@ -5,21 +5,7 @@
 #![allow(clippy::unwrap_used)]
 
 use edm_model::{LoadOptions, MAX_LINKS, ModelWarning, Problem, load_toml_str, load_urdf_str};
-
-/// SplitMix64: a seeded generator, so every failure replays.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
+use edm_testkit::random::Seeded;
 
 const LINK: &str = r#"<inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
 
@@ -318,7 +304,7 @@ const TOKENS: &[&str] = &[
     "0 0 0",
 ];
 
-fn mutate(rng: &mut Rng, text: &str) -> String {
+fn mutate(rng: &mut Seeded, text: &str) -> String {
     let mut s: Vec<char> = text.chars().collect();
     for _ in 0..1 + rng.below(3) {
         let at = rng.below(s.len());
@@ -357,7 +343,7 @@ fn check_outcome(out: Result<edm_model::BuildOutput, edm_model::ModelError>, fil
 fn generated_mutations_of_valid_files_load_or_fail_cleanly() {
     assert!(load_urdf_str(VALID_URDF, "gen.urdf").is_ok());
     assert!(load_toml_str(VALID_TOML, "gen.toml").is_ok());
-    let mut rng = Rng(0x5eed_0014);
+    let mut rng = Seeded::new(0x5eed_0014);
     for _ in 0..1500 {
         check_outcome(
             load_urdf_str(&mutate(&mut rng, VALID_URDF), "gen.urdf"),
@@ -372,8 +358,8 @@ fn generated_mutations_of_valid_files_load_or_fail_cleanly() {
 
 #[test]
 fn generated_random_numbers_in_every_field_load_or_fail_cleanly() {
-    let mut rng = Rng(0x5eed_0015);
-    let number = |rng: &mut Rng| -> String {
+    let mut rng = Seeded::new(0x5eed_0015);
+    let number = |rng: &mut Seeded| -> String {
         match rng.below(6) {
             0 => format!("{:e}", f64::from_bits(rng.next())),
             1 => format!("{}", (rng.next() % 2001) as f64 / 100.0 - 10.0),

@@ -36,6 +36,16 @@ impl PipelineArgs {
             settings.root_path().display()
         )
     }
+
+    /// Logs the start-up line of a model-serving process: the model and the pipeline.
+    pub fn log_model_and_domain(&self, model: &Model, settings: &IpcSettings) {
+        tracing::info!(
+            "model {} ({} joints), {}",
+            model.name(),
+            model.dof(),
+            self.describe(settings)
+        );
+    }
 }
 
 /// A binary's `--model` (a .toml or .urdf file, or a built-in name), its warnings logged.

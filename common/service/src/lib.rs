@@ -55,5 +55,5 @@ pub mod waitset;
 pub use args::{DEFAULT_PREFIX, PipelineArgs, load_model};
 pub use error::{ShellError, WaitSetError};
 pub use shell::{DEFAULT_DEAD_NODE_CLEANUP_NS, ServiceLoop, Shell, announce_start, shut_down};
-pub use stats::write_stats_json;
+pub use stats::{Percentiles, write_stats_json};
 pub use waitset::LoopWaitSet;

@@ -9,6 +9,27 @@ pub fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
 }
 
+/// A seeded stream of raw 64-bit words, for generated-input tests: a failure replays from
+/// its seed.
+#[derive(Debug)]
+pub struct Seeded(ChaCha8Rng);
+
+impl Seeded {
+    pub fn new(seed: u64) -> Seeded {
+        Seeded(rng(seed))
+    }
+
+    /// The next raw word (every bit pattern, so `f64::from_bits` gives NaNs and infinities too).
+    pub fn next(&mut self) -> u64 {
+        self.0.random()
+    }
+
+    /// An index in `0..n` (`n > 0`).
+    pub fn below(&mut self, n: usize) -> usize {
+        self.0.random_range(0..n)
+    }
+}
+
 /// Uniform in `[-scale, scale]`.
 pub fn symmetric(rng: &mut ChaCha8Rng, scale: f64) -> f64 {
     rng.random_range(-scale..=scale)

@@ -54,27 +54,14 @@ fn main() -> ExitCode {
 
 fn run_service(args: Args) -> anyhow::Result<()> {
     let model = edm_service::load_model(&args.model)?;
-    let text = match &args.config {
-        Some(path) => {
-            let mut config = ServiceConfig::load(path)?;
-            override_config(&mut config, &args)?;
-            config
-        }
-        None => {
-            let mut config = ServiceConfig::builtin()?;
-            override_config(&mut config, &args)?;
-            config
-        }
+    let mut config = match &args.config {
+        Some(path) => ServiceConfig::load(path)?,
+        None => ServiceConfig::builtin()?,
     };
-    let config = text;
+    override_config(&mut config, &args)?;
     let settings = args.pipeline.settings()?;
     tracing::info!("{}", config.summary());
-    tracing::info!(
-        "model {} ({} joints), {}",
-        model.name(),
-        model.dof(),
-        args.pipeline.describe(&settings)
-    );
+    args.pipeline.log_model_and_domain(&model, &settings);
     let options = RunOptions {
         prefix: args.pipeline.prefix.clone(),
         stats_json: args.stats_json.clone(),

@@ -1,6 +1,7 @@
 //! Run statistics for benchmarks: execution-time distribution, slips, resident memory.
 //! Recording is allocation-free (the histogram is sized at creation).
 
+use edm_service::Percentiles;
 use hdrhistogram::Histogram;
 use serde::Serialize;
 
@@ -28,16 +29,6 @@ pub struct StatsSummary {
     pub rss_kib: RssSummary,
 }
 
-#[derive(Debug, Clone, Copy, Serialize, Default)]
-pub struct Percentiles {
-    pub p50: u64,
-    pub p90: u64,
-    pub p99: u64,
-    pub p999: u64,
-    pub max: u64,
-    pub mean: f64,
-}
-
 /// Resident set size samples (KiB) taken once a second by the housekeeping thread.
 #[derive(Debug, Clone, Copy, Serialize, Default)]
 pub struct RssSummary {
@@ -58,20 +49,6 @@ impl RssSummary {
         self.max = self.max.max(kib);
         self.last = kib;
         self.samples += 1;
-    }
-}
-
-fn percentiles(h: &Histogram<u64>) -> Percentiles {
-    if h.is_empty() {
-        return Percentiles::default();
-    }
-    Percentiles {
-        p50: h.value_at_quantile(0.5),
-        p90: h.value_at_quantile(0.9),
-        p99: h.value_at_quantile(0.99),
-        p999: h.value_at_quantile(0.999),
-        max: h.max(),
-        mean: h.mean(),
     }
 }
 
@@ -107,8 +84,8 @@ impl RunStats {
             cycle_slips: self.slips,
             period_ns,
             duration_s,
-            exec_ns: percentiles(&self.exec_ns),
-            wake_late_ns: percentiles(&self.wake_late_ns),
+            exec_ns: Percentiles::of(&self.exec_ns),
+            wake_late_ns: Percentiles::of(&self.wake_late_ns),
             commands_accepted: accepted,
             commands_rejected: rejected,
             rss_kib: rss,

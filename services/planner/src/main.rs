@@ -42,12 +42,7 @@ fn run_service(args: Args) -> anyhow::Result<()> {
     );
     let model = edm_service::load_model(&args.model)?;
     let settings = args.pipeline.settings()?;
-    tracing::info!(
-        "model {} ({} joints), {}",
-        model.name(),
-        model.dof(),
-        args.pipeline.describe(&settings)
-    );
+    args.pipeline.log_model_and_domain(&model, &settings);
     let options = RunOptions {
         prefix: args.pipeline.prefix.clone(),
         default_rate_hz: args.rate,

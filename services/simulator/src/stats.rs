@@ -2,37 +2,11 @@
 //! real-time lag and the lockstep waits. Recording never allocates (histograms are sized at
 //! creation).
 
+use edm_service::Percentiles;
 use hdrhistogram::Histogram;
 use serde::Serialize;
 
 use crate::core::Counters;
-
-/// Percentiles of one distribution (ns).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct Percentiles {
-    pub count: u64,
-    pub p50: u64,
-    pub p90: u64,
-    pub p99: u64,
-    pub p999: u64,
-    pub max: u64,
-    pub mean: f64,
-}
-
-fn percentiles(h: &Histogram<u64>) -> Percentiles {
-    if h.is_empty() {
-        return Percentiles::default();
-    }
-    Percentiles {
-        count: h.len(),
-        p50: h.value_at_quantile(0.5),
-        p90: h.value_at_quantile(0.9),
-        p99: h.value_at_quantile(0.99),
-        p999: h.value_at_quantile(0.999),
-        max: h.max(),
-        mean: h.mean(),
-    }
-}
 
 /// What the loop records while it runs.
 #[derive(Debug)]
@@ -137,11 +111,11 @@ impl RunStats {
                 0.0
             },
             counters,
-            step_ns: percentiles(&self.step_ns),
-            tick_ns: percentiles(&self.tick_ns),
-            lag_ns: percentiles(&self.lag_ns),
-            wheel_wait_ns: percentiles(&self.wheel_wait_ns),
-            command_to_state_ns: percentiles(&self.command_to_state_ns),
+            step_ns: Percentiles::of(&self.step_ns),
+            tick_ns: Percentiles::of(&self.tick_ns),
+            lag_ns: Percentiles::of(&self.lag_ns),
+            wheel_wait_ns: Percentiles::of(&self.wheel_wait_ns),
+            command_to_state_ns: Percentiles::of(&self.command_to_state_ns),
             slipped_periods: self.slipped_periods,
             overruns: self.overruns,
             deferred_steps: self.deferred_steps,

@@ -183,35 +183,26 @@ mod tests {
         assert!(e.contains("column 't'") && e.contains("beyond"), "{e}");
     }
 
-    /// SplitMix64, seeded: a failure replays.
-    fn next(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
     #[test]
     fn generated_files_give_a_finite_trajectory_or_a_clear_error() {
         const CELLS: &[&str] = &[
             "0", "0.5", "1", "-1", "2", "1e9", "1e10", "1e308", "-1e308", "nan", "inf", "", "x",
             "1e-300", "3.0", "#", "0.25",
         ];
-        let mut state = 0x5eed_0017;
+        let mut state = edm_testkit::random::Seeded::new(0x5eed_0017);
         for _ in 0..1500 {
-            let rows = (next(&mut state) % 6) as usize;
+            let rows = (state.next() % 6) as usize;
             let mut text = String::from("t,shoulder,elbow\n");
             for r in 0..rows {
                 // Mostly increasing times, so that many files reach the spline.
-                let t = if next(&mut state).is_multiple_of(4) {
-                    CELLS[(next(&mut state) % CELLS.len() as u64) as usize].to_owned()
+                let t = if state.next().is_multiple_of(4) {
+                    CELLS[(state.next() % CELLS.len() as u64) as usize].to_owned()
                 } else {
                     format!("{}", r as f64 * 0.5)
                 };
-                let cells = 1 + (next(&mut state) % 3) as usize;
+                let cells = 1 + (state.next() % 3) as usize;
                 let rest: Vec<&str> = (0..cells)
-                    .map(|_| CELLS[(next(&mut state) % CELLS.len() as u64) as usize])
+                    .map(|_| CELLS[(state.next() % CELLS.len() as u64) as usize])
                     .collect();
                 text += &format!("{t},{}\n", rest.join(","));
             }
