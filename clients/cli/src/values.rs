@@ -116,7 +116,7 @@ mod tests {
         for _ in 0..2000 {
             // Finite values of any magnitude, printed as Rust prints them, parse back exactly.
             let v: Vec<f64> = (0..3)
-                .map(|_| f64::from_bits(state.next()))
+                .map(|_| f64::from_bits(state.word()))
                 .map(|x| if x.is_finite() { x } else { 1.5 })
                 .collect();
             let text = v
@@ -130,11 +130,11 @@ mod tests {
                 "1", "-2.5", "1e308", "1e309", "nan", "inf", "-inf", "", " ", ",", "x", "0x1",
                 "1e", "--1", "+3", "1_0", "١", "1.0.0", "5e-324",
             ];
-            let count = 1 + (state.next() % 6) as usize;
+            let count = 1 + (state.word() % 6) as usize;
             let text: String = (0..count)
-                .map(|_| PIECES[(state.next() % PIECES.len() as u64) as usize])
+                .map(|_| PIECES[(state.word() % PIECES.len() as u64) as usize])
                 .collect::<Vec<_>>()
-                .join(if state.next().is_multiple_of(2) {
+                .join(if state.word().is_multiple_of(2) {
                     ","
                 } else {
                     ""

@@ -361,12 +361,12 @@ fn generated_random_numbers_in_every_field_load_or_fail_cleanly() {
     let mut rng = Seeded::new(0x5eed_0015);
     let number = |rng: &mut Seeded| -> String {
         match rng.below(6) {
-            0 => format!("{:e}", f64::from_bits(rng.next())),
-            1 => format!("{}", (rng.next() % 2001) as f64 / 100.0 - 10.0),
+            0 => format!("{:e}", f64::from_bits(rng.word())),
+            1 => format!("{}", (rng.word() % 2001) as f64 / 100.0 - 10.0),
             2 => "0".into(),
             3 => format!("1e{}", rng.below(617) as i32 - 308),
             4 => format!("-1e{}", rng.below(617) as i32 - 308),
-            _ => format!("{}", rng.next() as f64 / u64::MAX as f64),
+            _ => format!("{}", rng.word() as f64 / u64::MAX as f64),
         }
     };
     for _ in 0..400 {

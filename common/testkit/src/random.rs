@@ -20,7 +20,7 @@ impl Seeded {
     }
 
     /// The next raw word (every bit pattern, so `f64::from_bits` gives NaNs and infinities too).
-    pub fn next(&mut self) -> u64 {
+    pub fn word(&mut self) -> u64 {
         self.0.random()
     }
 

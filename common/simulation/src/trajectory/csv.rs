@@ -191,18 +191,18 @@ mod tests {
         ];
         let mut state = edm_testkit::random::Seeded::new(0x5eed_0017);
         for _ in 0..1500 {
-            let rows = (state.next() % 6) as usize;
+            let rows = (state.word() % 6) as usize;
             let mut text = String::from("t,shoulder,elbow\n");
             for r in 0..rows {
                 // Mostly increasing times, so that many files reach the spline.
-                let t = if state.next().is_multiple_of(4) {
-                    CELLS[(state.next() % CELLS.len() as u64) as usize].to_owned()
+                let t = if state.word().is_multiple_of(4) {
+                    CELLS[(state.word() % CELLS.len() as u64) as usize].to_owned()
                 } else {
                     format!("{}", r as f64 * 0.5)
                 };
-                let cells = 1 + (state.next() % 3) as usize;
+                let cells = 1 + (state.word() % 3) as usize;
                 let rest: Vec<&str> = (0..cells)
-                    .map(|_| CELLS[(state.next() % CELLS.len() as u64) as usize])
+                    .map(|_| CELLS[(state.word() % CELLS.len() as u64) as usize])
                     .collect();
                 text += &format!("{t},{}\n", rest.join(","));
             }
