@@ -84,7 +84,8 @@ pub use node::{
     list_nodes,
 };
 pub use rpc::{
-    PendingCall, RpcCallError, RpcClient, RpcCreateError, RpcServeError, RpcServer, RpcSettings,
+    HeldRequest, PendingCall, RpcCallError, RpcClient, RpcCreateError, RpcServeError, RpcServer,
+    RpcSettings,
 };
 pub use settings::{ConfigError, ConfigSource, IpcSettings, IpcSettingsBuilder};
 pub use shutdown::{

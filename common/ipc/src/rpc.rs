@@ -14,6 +14,7 @@
 use core::fmt::Debug;
 use core::time::Duration;
 
+use iceoryx2::active_request::ActiveRequest;
 use iceoryx2::pending_response::PendingResponse;
 use iceoryx2::port::client::{Client, RequestSendError};
 use iceoryx2::port::listener::{Listener, ListenerCreateError, ListenerWaitError};
@@ -250,6 +251,21 @@ fn port_name(name: &str) -> PortName {
     PortName::new(name).unwrap_or_else(|_| PortName::new_empty())
 }
 
+/// A request taken from an [`RpcServer`] and not answered yet.
+#[derive(Debug)]
+pub struct HeldRequest<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static> {
+    request: ActiveRequest<Ipc, Req, u128, Resp, ()>,
+}
+
+impl<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static>
+    HeldRequest<Req, Resp>
+{
+    /// The request's payload.
+    pub fn payload(&self) -> &Req {
+        self.request.payload()
+    }
+}
+
 /// The answering end of RPC service `name`.
 #[derive(Debug)]
 pub struct RpcServer<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static> {
@@ -296,28 +312,51 @@ impl<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static>
     /// returns how many requests were answered. Call it when the WaitSet reports the
     /// server (it also drains the wake-ups).
     pub fn serve<F: FnMut(&Req) -> Resp>(&self, mut handle: F) -> Result<usize, RpcServeError> {
-        self.listener
-            .try_wait(|_| {})
-            .map_err(RpcServeError::Wake)?;
         let mut answered = 0;
-        while let Some(request) = self.server.receive().map_err(RpcServeError::Receive)? {
+        while let Some(request) = self.take()? {
             let response = handle(request.payload());
-            request
-                .send_copy(response)
-                .map_err(RpcServeError::Respond)?;
-            let client_listener = *request.user_header();
-            self.notifier.for_each_listener(|monofier, details| {
-                if details.listener_id.value() == client_listener {
-                    // A client that just left cannot be woken; nothing to do about it.
-                    let _ = monofier.notify();
-                    CallbackProgression::Stop
-                } else {
-                    CallbackProgression::Continue
-                }
-            });
+            self.answer(request, response)?;
             answered += 1;
         }
         Ok(answered)
+    }
+
+    /// The next pending request, to be answered later with [`RpcServer::answer`] (a server
+    /// that plans on a worker thread answers when the work is done); `None` when none is
+    /// pending. Drains the wake-ups too. A request never answered is released unanswered
+    /// when dropped (its client sees the call fail).
+    pub fn take(&self) -> Result<Option<HeldRequest<Req, Resp>>, RpcServeError> {
+        self.listener
+            .try_wait(|_| {})
+            .map_err(RpcServeError::Wake)?;
+        Ok(self
+            .server
+            .receive()
+            .map_err(RpcServeError::Receive)?
+            .map(|request| HeldRequest { request }))
+    }
+
+    /// Answers a request taken with [`RpcServer::take`] and wakes the client that asked.
+    pub fn answer(
+        &self,
+        held: HeldRequest<Req, Resp>,
+        response: Resp,
+    ) -> Result<(), RpcServeError> {
+        let request = held.request;
+        request
+            .send_copy(response)
+            .map_err(RpcServeError::Respond)?;
+        let client_listener = *request.user_header();
+        self.notifier.for_each_listener(|monofier, details| {
+            if details.listener_id.value() == client_listener {
+                // A client that just left cannot be woken; nothing to do about it.
+                let _ = monofier.notify();
+                CallbackProgression::Stop
+            } else {
+                CallbackProgression::Continue
+            }
+        });
+        Ok(())
     }
 
     /// Clients currently connected.
