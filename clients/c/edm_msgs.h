@@ -206,8 +206,11 @@ enum edm_plan_status {
     EDM_PLAN_STATUS_OUT_OF_REACH = 3,
     EDM_PLAN_STATUS_NOT_FOUND = 4,
     EDM_PLAN_STATUS_FAILED = 5,
+    EDM_PLAN_STATUS_STOPPED_SHORT = 6,
+    EDM_PLAN_STATUS_BUSY = 7,
+    EDM_PLAN_STATUS_CANCELLED = 8,
 };
-#define EDM_PLAN_STATUS_COUNT 6
+#define EDM_PLAN_STATUS_COUNT 9
 
 /* LimitFlags (u8): bits of WheelCommand.limit_flags: which wheel limits acted (0: none). */
 enum edm_limit_flags {
@@ -514,12 +517,12 @@ EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, velocity_max) == 2648 && s
 EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, acceleration_max) == 2904 && sizeof(((edm_model_info_response_t *)0)->acceleration_max) == 256, "ModelInfoResponse.acceleration_max");
 
 /* PlanRequest: A planning request: from a joint configuration to a joint or end-effector goal, over a duration, with a velocity profile; optionally streamed as JointCommands. */
-#define EDM_PLAN_REQUEST_TYPE_NAME "edm::PlanRequest::v1"
-#define EDM_PLAN_REQUEST_SIZE 576
+#define EDM_PLAN_REQUEST_TYPE_NAME "edm::PlanRequest::v2"
+#define EDM_PLAN_REQUEST_SIZE 640
 #define EDM_PLAN_REQUEST_ALIGN 8
 typedef struct edm_plan_request {
     uint64_t request_id; /* chosen by the client, echoed in the response */
-    double duration_s; /* duration of the motion [s] */
+    double duration_s; /* duration of the motion; unused when duration_auto is 1 [s] */
     double stream_rate_hz; /* rate of the joint-command stream and the trajectory's sample rate; 0: the planner's default [Hz] */
     uint32_t dof; /* joints used in from and to */
     uint8_t method; /* how the path is found {PlanMethod} */
@@ -527,13 +530,17 @@ typedef struct edm_plan_request {
     uint8_t base; /* what the spacecraft does during an end-effector goal {PlanBase} */
     uint8_t goal_kind; /* which goal is given: to (joints) or goal_ee_n_m {PlanGoal} */
     uint8_t stream; /* 1: stream the trajectory on joint_command; 0: only answer */
-    uint8_t ee_dims; /* inertial axes of the end-effector goal: 2 (x, y) or 3 */
-    uint8_t reserved[6]; /* reserved: write zeros, ignore when reading */
+    uint8_t ee_dims; /* coordinates given in goal_ee_n_m: 2 (x, y) or 3 (x, y, z) */
+    uint8_t ee_axes; /* inertial axes the end-effector goal constrains: 0 every axis of the arm (x, y planar, x, y, z spatial), 2 x and y only, 3 x, y, z */
+    uint8_t duration_auto; /* 1: the shortest duration within the model's joint rate limits (duration_s unused) */
+    uint8_t action; /* 0: plan this request; 1: cancel the plan being computed, plan nothing */
+    uint8_t reserved[3]; /* reserved: write zeros, ignore when reading */
     double from[32]; /* start configuration, model joint order [rad | m] */
     double to[32]; /* joint goal when goal_kind is joints [rad | m] */
     double goal_ee_n_m[3]; /* end-effector goal, spacecraft at the inertial origin with body axes = inertial axes at the start [m] (inertial axes) */
+    uint8_t ee_frame[64]; /* end-effector frame name; empty: the model's end effector */
 } edm_plan_request_t;
-EDM_STATIC_ASSERT(sizeof(edm_plan_request_t) == 576, "PlanRequest size");
+EDM_STATIC_ASSERT(sizeof(edm_plan_request_t) == 640, "PlanRequest size");
 EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_plan_request_t) == 8, "PlanRequest alignment");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, request_id) == 0 && sizeof(((edm_plan_request_t *)0)->request_id) == 8, "PlanRequest.request_id");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, duration_s) == 8 && sizeof(((edm_plan_request_t *)0)->duration_s) == 8, "PlanRequest.duration_s");
@@ -545,14 +552,18 @@ EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, base) == 30 && sizeof(((edm_plan_
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, goal_kind) == 31 && sizeof(((edm_plan_request_t *)0)->goal_kind) == 1, "PlanRequest.goal_kind");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, stream) == 32 && sizeof(((edm_plan_request_t *)0)->stream) == 1, "PlanRequest.stream");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, ee_dims) == 33 && sizeof(((edm_plan_request_t *)0)->ee_dims) == 1, "PlanRequest.ee_dims");
-EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, reserved) == 34 && sizeof(((edm_plan_request_t *)0)->reserved) == 6, "PlanRequest.reserved");
+EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, ee_axes) == 34 && sizeof(((edm_plan_request_t *)0)->ee_axes) == 1, "PlanRequest.ee_axes");
+EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, duration_auto) == 35 && sizeof(((edm_plan_request_t *)0)->duration_auto) == 1, "PlanRequest.duration_auto");
+EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, action) == 36 && sizeof(((edm_plan_request_t *)0)->action) == 1, "PlanRequest.action");
+EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, reserved) == 37 && sizeof(((edm_plan_request_t *)0)->reserved) == 3, "PlanRequest.reserved");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, from) == 40 && sizeof(((edm_plan_request_t *)0)->from) == 256, "PlanRequest.from");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, to) == 296 && sizeof(((edm_plan_request_t *)0)->to) == 256, "PlanRequest.to");
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, goal_ee_n_m) == 552 && sizeof(((edm_plan_request_t *)0)->goal_ee_n_m) == 24, "PlanRequest.goal_ee_n_m");
+EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, ee_frame) == 576 && sizeof(((edm_plan_request_t *)0)->ee_frame) == 64, "PlanRequest.ee_frame");
 
 /* PlanResponse: The answer to a PlanRequest: status, metrics and the decimated trajectory. */
-#define EDM_PLAN_RESPONSE_TYPE_NAME "edm::PlanResponse::v1"
-#define EDM_PLAN_RESPONSE_SIZE 17504
+#define EDM_PLAN_RESPONSE_TYPE_NAME "edm::PlanResponse::v2"
+#define EDM_PLAN_RESPONSE_SIZE 17560
 #define EDM_PLAN_RESPONSE_ALIGN 8
 typedef struct edm_plan_response {
     uint64_t request_id; /* the request's id */
@@ -564,20 +575,27 @@ typedef struct edm_plan_response {
     double peak_wheel_torque_nm; /* largest feedforward wheel torque |tau_w| [N*m] */
     double peak_wheel_momentum_nms; /* largest feedforward wheel momentum |h_w| [N*m*s] */
     double path_length_rad; /* joint-space length of the path [rad | m] */
-    double ee_error_m; /* end-effector distance from the goal at the end; NaN without an end-effector goal [m] */
+    double ee_error_m; /* end-effector distance from the goal at the end over the constrained axes (all three for a joint goal); NaN when not planned [m] */
+    double residual_rad; /* joint-space distance the trajectory ends short of a joint goal (status stopped_short); 0 otherwise [rad | m] */
+    double peak_joint_speed; /* largest |qd_j| over joints and samples [rad/s | m/s] */
+    double peak_joint_acceleration; /* largest |qdd_j| over joints and samples [rad/s^2 | m/s^2] */
     uint32_t sample_count; /* samples of the trajectory (= streamed commands) */
     uint32_t waypoint_count; /* valid entries of waypoints and waypoint_t_s */
     uint32_t dof; /* joints used in final_q and each waypoint */
+    uint32_t limit_excess_count; /* joint limits (position, velocity, acceleration per joint) the trajectory exceeds */
     uint8_t status; /* the outcome {PlanStatus} */
     uint8_t streaming; /* 1 if the trajectory is being streamed */
     uint8_t segments; /* horizontal segments of a zero-disturbance end-effector path (stops in between), else 1 */
-    uint8_t reserved; /* reserved: write zeros, ignore when reading */
+    uint8_t ee_axes; /* inertial axes the end-effector goal constrained: 2 (x, y), 3 (x, y, z), 0 for a joint goal */
+    uint8_t duration_auto; /* 1 if the duration was sized by the joint rate limits */
+    uint8_t reserved[3]; /* reserved: write zeros, ignore when reading */
     double final_q[32]; /* the last configuration [rad | m] */
+    double goal_ee_n_m[3]; /* the end-effector goal: the given one, or the joint goal's end-effector position with the spacecraft held at the start [m] (inertial axes) */
     double waypoint_t_s[64]; /* times of the decimated trajectory (evenly spaced, both ends included) [s] */
     double waypoints[64][32]; /* waypoints[k][joint]: configurations of the decimated trajectory; first dof entries valid [rad | m] */
     uint8_t note[256]; /* why it failed, or a short summary */
 } edm_plan_response_t;
-EDM_STATIC_ASSERT(sizeof(edm_plan_response_t) == 17504, "PlanResponse size");
+EDM_STATIC_ASSERT(sizeof(edm_plan_response_t) == 17560, "PlanResponse size");
 EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_plan_response_t) == 8, "PlanResponse alignment");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, request_id) == 0 && sizeof(((edm_plan_response_t *)0)->request_id) == 8, "PlanResponse.request_id");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, stream_first_sequence) == 8 && sizeof(((edm_plan_response_t *)0)->stream_first_sequence) == 8, "PlanResponse.stream_first_sequence");
@@ -589,17 +607,24 @@ EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, peak_wheel_torque_nm) == 48 && s
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, peak_wheel_momentum_nms) == 56 && sizeof(((edm_plan_response_t *)0)->peak_wheel_momentum_nms) == 8, "PlanResponse.peak_wheel_momentum_nms");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, path_length_rad) == 64 && sizeof(((edm_plan_response_t *)0)->path_length_rad) == 8, "PlanResponse.path_length_rad");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, ee_error_m) == 72 && sizeof(((edm_plan_response_t *)0)->ee_error_m) == 8, "PlanResponse.ee_error_m");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, sample_count) == 80 && sizeof(((edm_plan_response_t *)0)->sample_count) == 4, "PlanResponse.sample_count");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoint_count) == 84 && sizeof(((edm_plan_response_t *)0)->waypoint_count) == 4, "PlanResponse.waypoint_count");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, dof) == 88 && sizeof(((edm_plan_response_t *)0)->dof) == 4, "PlanResponse.dof");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, status) == 92 && sizeof(((edm_plan_response_t *)0)->status) == 1, "PlanResponse.status");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, streaming) == 93 && sizeof(((edm_plan_response_t *)0)->streaming) == 1, "PlanResponse.streaming");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, segments) == 94 && sizeof(((edm_plan_response_t *)0)->segments) == 1, "PlanResponse.segments");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, reserved) == 95 && sizeof(((edm_plan_response_t *)0)->reserved) == 1, "PlanResponse.reserved");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, final_q) == 96 && sizeof(((edm_plan_response_t *)0)->final_q) == 256, "PlanResponse.final_q");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoint_t_s) == 352 && sizeof(((edm_plan_response_t *)0)->waypoint_t_s) == 512, "PlanResponse.waypoint_t_s");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoints) == 864 && sizeof(((edm_plan_response_t *)0)->waypoints) == 16384, "PlanResponse.waypoints");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, note) == 17248 && sizeof(((edm_plan_response_t *)0)->note) == 256, "PlanResponse.note");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, residual_rad) == 80 && sizeof(((edm_plan_response_t *)0)->residual_rad) == 8, "PlanResponse.residual_rad");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, peak_joint_speed) == 88 && sizeof(((edm_plan_response_t *)0)->peak_joint_speed) == 8, "PlanResponse.peak_joint_speed");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, peak_joint_acceleration) == 96 && sizeof(((edm_plan_response_t *)0)->peak_joint_acceleration) == 8, "PlanResponse.peak_joint_acceleration");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, sample_count) == 104 && sizeof(((edm_plan_response_t *)0)->sample_count) == 4, "PlanResponse.sample_count");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoint_count) == 108 && sizeof(((edm_plan_response_t *)0)->waypoint_count) == 4, "PlanResponse.waypoint_count");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, dof) == 112 && sizeof(((edm_plan_response_t *)0)->dof) == 4, "PlanResponse.dof");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, limit_excess_count) == 116 && sizeof(((edm_plan_response_t *)0)->limit_excess_count) == 4, "PlanResponse.limit_excess_count");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, status) == 120 && sizeof(((edm_plan_response_t *)0)->status) == 1, "PlanResponse.status");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, streaming) == 121 && sizeof(((edm_plan_response_t *)0)->streaming) == 1, "PlanResponse.streaming");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, segments) == 122 && sizeof(((edm_plan_response_t *)0)->segments) == 1, "PlanResponse.segments");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, ee_axes) == 123 && sizeof(((edm_plan_response_t *)0)->ee_axes) == 1, "PlanResponse.ee_axes");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, duration_auto) == 124 && sizeof(((edm_plan_response_t *)0)->duration_auto) == 1, "PlanResponse.duration_auto");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, reserved) == 125 && sizeof(((edm_plan_response_t *)0)->reserved) == 3, "PlanResponse.reserved");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, final_q) == 128 && sizeof(((edm_plan_response_t *)0)->final_q) == 256, "PlanResponse.final_q");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, goal_ee_n_m) == 384 && sizeof(((edm_plan_response_t *)0)->goal_ee_n_m) == 24, "PlanResponse.goal_ee_n_m");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoint_t_s) == 408 && sizeof(((edm_plan_response_t *)0)->waypoint_t_s) == 512, "PlanResponse.waypoint_t_s");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoints) == 920 && sizeof(((edm_plan_response_t *)0)->waypoints) == 16384, "PlanResponse.waypoints");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, note) == 17304 && sizeof(((edm_plan_response_t *)0)->note) == 256, "PlanResponse.note");
 
 #ifdef __cplusplus
 }

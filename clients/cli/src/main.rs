@@ -11,6 +11,8 @@ mod map_cmd;
 mod model_cmd;
 mod monitor_cmd;
 mod plan_cmd;
+mod plan_output;
+mod plan_remote;
 mod render;
 mod sim_cmd;
 mod status_cmd;
@@ -74,7 +76,11 @@ fn main() -> std::process::ExitCode {
         Command::Bench(c) => bench_cmd::run(c),
         Command::Sim(a) => sim_cmd::run(a),
         Command::Map(a) => map_cmd::run(a),
-        Command::Plan(a) => plan_cmd::run(a),
+        // `edm plan` has its own exit code for a plan that stops short of its goal.
+        Command::Plan(a) => match plan_cmd::run(a) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
         Command::Stream(a) => command_cmd::run(a),
         Command::Demo(a) => demo_cmd::run(a),
         Command::Experiments(a) => experiments_cmd::run(a),

@@ -1,24 +1,25 @@
-//! `edm plan`: a joint trajectory by one of the EDM path methods, with its metrics.
+//! `edm plan`: a joint trajectory by one of the EDM path methods, with its metrics — planned
+//! here, or by a running `edm-planner` (`--via-planner`), both with edm-plan's one entry
+//! point ([`edm_plan::plan`]), so both print the same result.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
-use edm_plan::ee::{BaseMode, EeTask, solve_position_ik};
-use edm_plan::hotspot::{HotSpotOptions, hot_spot_path};
-use edm_plan::metrics::shortest_duration_within_rate_limits;
-use edm_plan::path::{JointPath, StraightPath};
-use edm_plan::relocate::relocate_path;
-use edm_plan::zero::{ee_goal_path, joint_goal_path};
-use edm_plan::{Profile, SpacecraftPose, Timing, compute_metrics, time_parameterize};
-use nalgebra::Vector3;
-use serde_json::{Value, json};
+use edm_plan::{BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, PlanStatus, Profile};
 
 use crate::Format;
-use crate::values::{ensure_finite, largest, parse_joint_vector};
+use crate::ipc_args::PipelineArgs;
+use crate::plan_output::{self, Outcome};
+use crate::values::parse_joint_vector;
+
+/// Exit code when the plan stops short of its joint goal (the paper's joint-goal method; the
+/// trajectory is still printed and written).
+pub(crate) const EXIT_STOPPED_SHORT: u8 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Method {
+enum MethodArg {
     /// The straight line in joint space.
     Straight,
     /// Least ∫|Z2 dq| + λ·length, by graph search on the map (2 or 3 joints).
@@ -48,24 +49,32 @@ enum Base {
     FreeFloating,
 }
 
+/// Plan a joint trajectory. Exit codes: 0 planned and reached, 3 planned but stopped short of
+/// the joint goal (the zero-disturbance joint-goal method; the trajectory is still printed),
+/// 1 not planned (the error says why).
 #[derive(Debug, Args)]
 pub(crate) struct PlanArgs {
     /// Model: a .toml or .urdf file, or a built-in name.
     #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
     model: String,
     #[arg(long, value_enum)]
-    method: Method,
+    method: MethodArg,
     /// Start configuration (rad or m, model order), e.g. --from=-0.5,1,0.2
     #[arg(long, allow_hyphen_values = true)]
     from: String,
     /// Goal configuration (rad or m, model order).
     #[arg(long, allow_hyphen_values = true, conflicts_with = "to_ee")]
     to: Option<String>,
-    /// Goal end-effector position in inertial axes (m): X,Y (planar) or X,Y,Z. The spacecraft
-    /// starts at the inertial origin with body axes = inertial axes.
+    /// Goal end-effector position in inertial axes (m): X,Y,Z (a spatial arm) or X,Y (an arm
+    /// planar about z; a Z given must lie in its plane). The spacecraft starts at the
+    /// inertial origin with body axes = inertial axes.
     #[arg(long, allow_hyphen_values = true)]
     to_ee: Option<String>,
-    /// End-effector frame (default: the model's end effector).
+    /// Inertial axes the end-effector goal constrains: x,y or x,y,z (default: every axis of
+    /// the arm — x,y planar, x,y,z spatial). x,y on a spatial arm takes --to-ee X,Y.
+    #[arg(long, requires = "to_ee")]
+    ee_axes: Option<String>,
+    /// End-effector frame (default: the model's end effector; the output names it).
     #[arg(long)]
     ee: Option<String>,
     /// Spacecraft during zero-disturbance end-effector paths.
@@ -74,11 +83,11 @@ pub(crate) struct PlanArgs {
     /// Duration of the motion (s), or `auto`: the shortest at which the path and profile stay
     /// within the model's joint velocity and acceleration limits.
     #[arg(long, default_value = "1", value_parser = parse_duration, allow_hyphen_values = true)]
-    duration: DurationArg,
+    duration: DurationSpec,
     /// Velocity profile along the path.
     #[arg(long, value_enum, default_value_t = ProfileArg::ConstantAcceleration)]
     profile: ProfileArg,
-    /// Sample period of the trajectory (s); at most
+    /// Largest sample spacing of the trajectory (s); at most
     /// `edm_plan::trajectory::MAX_TRAJECTORY_SAMPLES` samples over the duration.
     #[arg(long, default_value_t = 1e-3, value_parser = parse_sample_period)]
     sample_period: f64,
@@ -87,21 +96,28 @@ pub(crate) struct PlanArgs {
     out: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
+    /// Text output: add the method's report and every joint-limit excess; a refusal: the
+    /// attempts behind it.
+    #[arg(long)]
+    verbose: bool,
+    /// Send the request to a running `edm-planner` (on --prefix) instead of planning here;
+    /// it plans with the same code and prints the same result.
+    #[arg(long)]
+    via_planner: bool,
+    /// With --via-planner: the planner also streams the trajectory as joint commands into
+    /// the pipeline (edm-disturbance → edm-sim; watch with `edm monitor`).
+    #[arg(long, requires = "via_planner")]
+    fly: bool,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
 }
 
-/// `--duration`: seconds, or sized by the joint limits.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum DurationArg {
-    Seconds(f64),
-    Auto,
-}
-
-fn parse_duration(text: &str) -> Result<DurationArg, String> {
+fn parse_duration(text: &str) -> Result<DurationSpec, String> {
     if text.trim().eq_ignore_ascii_case("auto") {
-        return Ok(DurationArg::Auto);
+        return Ok(DurationSpec::Auto);
     }
     match text.trim().parse::<f64>() {
-        Ok(s) if s.is_finite() && s > 0.0 => Ok(DurationArg::Seconds(s)),
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(DurationSpec::Seconds(s)),
         _ => Err(format!(
             "'{text}': give a positive number of seconds or `auto`"
         )),
@@ -115,265 +131,91 @@ fn parse_sample_period(text: &str) -> Result<f64, String> {
     }
 }
 
-/// Checks the sample count of a timing up front, naming the options (not only the library's
-/// quantities) in the error.
-fn check_samples(timing: &Timing) -> anyhow::Result<()> {
-    edm_plan::trajectory::sample_count(timing)
-        .map(|_| ())
-        .context("--duration / --sample-period: give a longer sample period or a shorter duration")
-}
-
-pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
-    let model = crate::load_model(&args.model)?;
+/// The problem the options describe.
+fn problem(args: &PlanArgs, model: &edm_model::Model) -> anyhow::Result<PlanProblem> {
     let n = model.dof();
     let names: Vec<&str> = model.joint_names().collect();
     let from = parse_joint_vector("--from", &args.from, n, &names)?;
-    let to = args
-        .to
-        .as_deref()
-        .map(|t| parse_joint_vector("--to", t, n, &names))
-        .transpose()?;
-    let goal_ee: Option<Vec<f64>> = args
-        .to_ee
-        .as_deref()
-        .map(|t| {
-            let v: Vec<f64> = t
+    let goal = match (&args.to, &args.to_ee) {
+        (Some(t), _) => Goal::Joints(parse_joint_vector("--to", t, n, &names)?),
+        (None, Some(t)) => {
+            let coordinates: Vec<f64> = t
                 .split(',')
                 .map(|s| s.trim().parse::<f64>())
                 .collect::<Result<_, _>>()
-                .context("--to-ee: not a number")?;
-            if !(2..=3).contains(&v.len()) || v.iter().any(|x| !x.is_finite()) {
-                bail!("--to-ee: give X,Y or X,Y,Z (m)");
+                .with_context(|| format!("--to-ee {t}: not a list of numbers"))?;
+            if !(2..=3).contains(&coordinates.len()) || coordinates.iter().any(|x| !x.is_finite()) {
+                bail!("--to-ee {t}: give X,Y,Z or, for a planar arm, X,Y (finite, m)");
             }
-            Ok(v)
-        })
-        .transpose()?;
-    if to.is_none() && goal_ee.is_none() {
-        bail!("give a goal: --to Q or --to-ee X,Y[,Z]");
-    }
-    let frame = match &args.ee {
-        Some(name) => model
-            .frame_index(name)
-            .with_context(|| format!("--ee: no frame '{name}'"))?,
-        None => model.end_effector(),
-    };
-    let pose = SpacecraftPose::default();
-    let dims = goal_ee.as_ref().map_or(2, Vec::len);
-    let goal_n = match (&goal_ee, &to) {
-        (Some(v), _) => Vector3::new(v[0], v[1], v.get(2).copied().unwrap_or(0.0)),
-        (None, Some(q)) => {
-            let mut kin = edm_plan::ee::EeKinematics::new(
-                &model,
-                EeTask {
-                    frame,
-                    pose,
-                    dims: 3,
-                    mode: BaseMode::Held,
-                },
-                q,
-            )?;
-            kin.position_n(q)?
+            let axes = args
+                .ee_axes
+                .as_deref()
+                .map(|a| {
+                    EeAxes::parse(a).with_context(|| format!("--ee-axes {a}: give x,y or x,y,z"))
+                })
+                .transpose()?;
+            Goal::EndEffector { coordinates, axes }
         }
-        (None, None) => unreachable_goal()?,
+        (None, None) => bail!("give a goal: --to Q or --to-ee X,Y,Z"),
     };
-    let timing = Timing {
-        duration_s: 1.0,
+    Ok(PlanProblem {
+        method: match args.method {
+            MethodArg::Straight => Method::Straight,
+            MethodArg::HotSpot => Method::HotSpot,
+            MethodArg::Relocate => Method::Relocate,
+            MethodArg::ZeroDisturbance => Method::ZeroDisturbance,
+        },
+        from,
+        goal,
+        ee_frame: args.ee.clone(),
+        base: match args.base {
+            Base::Held => BaseMode::Held,
+            Base::FreeFloating => BaseMode::FreeFloating,
+        },
         profile: match args.profile {
             ProfileArg::ConstantAcceleration => Profile::ConstantAcceleration,
             ProfileArg::HalfSine => Profile::HalfSine,
             ProfileArg::MinimumJerk => Profile::MinimumJerk,
         },
+        duration: args.duration,
         sample_period_s: args.sample_period,
-    };
-    let joint_names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
-    let goal_q = || -> anyhow::Result<Vec<f64>> {
-        match &to {
-            Some(q) => Ok(q.clone()),
-            None => Ok(solve_position_ik(
-                &model, frame, pose, dims, &goal_n, &from,
-            )?),
-        }
-    };
-    let mut final_pose = pose;
-    let (mut path, report): (Box<dyn JointPath>, Value) = match args.method {
-        Method::Straight => {
-            let p = StraightPath {
-                from: from.clone(),
-                to: goal_q()?,
-            };
-            (Box::new(p), json!({}))
-        }
-        Method::HotSpot => {
-            let (p, r) = hot_spot_path(&model, &from, &goal_q()?, &HotSpotOptions::default())?;
-            (Box::new(p), serde_json::to_value(&r)?)
-        }
-        Method::Relocate => {
-            let (p, r, pose1) = relocate_path(&model, &from, goal_n, pose, frame, to.as_deref())?;
-            final_pose = pose1;
-            (Box::new(p), serde_json::to_value(&r)?)
-        }
-        Method::ZeroDisturbance => match (&goal_ee, &to) {
-            (Some(_), _) => {
-                let mode = match args.base {
-                    Base::Held => BaseMode::Held,
-                    Base::FreeFloating => BaseMode::FreeFloating,
-                };
-                let task = EeTask {
-                    frame,
-                    pose,
-                    dims,
-                    mode,
-                };
-                let (p, r) = ee_goal_path(&model, &from, task, goal_n)?;
-                (Box::new(p), serde_json::to_value(&r)?)
-            }
-            (None, Some(q)) => {
-                let (p, r) = joint_goal_path(&model, &from, q)?;
-                (Box::new(p), serde_json::to_value(&r)?)
-            }
-            (None, None) => unreachable_goal()?,
-        },
-    };
-    let mut timed = |duration_s: f64| -> anyhow::Result<_> {
-        let timing = Timing {
-            duration_s,
-            ..timing
-        };
-        check_samples(&timing)?;
-        Ok(time_parameterize(
-            path.as_mut(),
-            timing,
-            joint_names.clone(),
-        )?)
-    };
-    let traj = match args.duration {
-        DurationArg::Seconds(s) => timed(s)?,
-        DurationArg::Auto => {
-            let first = timed(1.0)?;
-            let Some(t) = shortest_duration_within_rate_limits(&model, &first) else {
-                bail!(
-                    "--duration auto: the model gives no joint velocity or acceleration limit \
-                     to size the motion by; give the duration in seconds"
-                );
-            };
-            timed(t)?
-        }
-    };
-    // End-effector error, recomputed from the last sample.
-    let end = traj.q.last().context("empty trajectory")?;
-    let mode = if args.method == Method::ZeroDisturbance && args.base == Base::FreeFloating {
-        BaseMode::FreeFloating
+    })
+}
+
+/// Runs `edm plan`; the exit code tells reached (0) from stopped short
+/// ([`EXIT_STOPPED_SHORT`]).
+pub(crate) fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
+    let model = crate::load_model(&args.model)?;
+    let problem = problem(&args, &model)?;
+    let outcome = if args.via_planner {
+        crate::plan_remote::plan_via_planner(&model, &problem, &args.pipeline, args.fly)?
     } else {
-        BaseMode::Held
+        let plan =
+            edm_plan::plan(&model, &problem).map_err(|e| plan_output::refusal(e, args.verbose))?;
+        Outcome::Local(Box::new(plan))
     };
-    let mut kin = edm_plan::ee::EeKinematics::new(
-        &model,
-        EeTask {
-            frame,
-            pose: final_pose,
-            dims: 3,
-            mode,
-        },
-        &from,
-    )?;
-    let x_end = kin.position_n(end)?;
-    let ee_error = (0..dims)
-        .map(|i| (x_end[i] - goal_n[i]).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let metrics = compute_metrics(&model, &traj, Some(ee_error))?;
-    let inputs = format!(
-        "{}, {} or --duration {}",
-        largest("--from", &from),
-        to.as_deref()
-            .map_or_else(|| "--to-ee".to_owned(), |t| largest("--to", t)),
-        traj.duration()
-    );
-    ensure_finite(
-        [
-            ("rotational disturbance", metrics.rotational_disturbance_rad),
-            ("peak |ω|", metrics.peak_omega_rad_s),
-            ("peak wheel torque", metrics.peak_wheel_torque_nm),
-            ("peak wheel momentum", metrics.peak_wheel_momentum_nms),
-            ("joint path length", metrics.path_length_rad),
-            ("peak joint speed", metrics.peak_joint_speed),
-            ("peak joint acceleration", metrics.peak_joint_acceleration),
-            ("end-effector error", ee_error),
-        ]
-        .into_iter()
-        .chain(traj.q.iter().flatten().map(|&v| ("trajectory position", v)))
-        .chain(traj.qd.iter().flatten().map(|&v| ("trajectory rate", v)))
-        .chain(
-            traj.qdd
-                .iter()
-                .flatten()
-                .map(|&v| ("trajectory acceleration", v)),
-        ),
-        &inputs,
-    )?;
+    plan_output::ensure_finite_outcome(&outcome, &problem)?;
     if let Some(path) = &args.out {
-        let nm: Vec<&str> = traj.joint_names.iter().map(String::as_str).collect();
-        edm_map::pathfile::write_path_csv(path, &nm, &traj.t, &traj.q)?;
+        let (names, t, q) = outcome.positions();
+        let nm: Vec<&str> = names.iter().map(String::as_str).collect();
+        edm_map::pathfile::write_path_csv(path, &nm, &t, &q)?;
     }
     match args.format {
         Format::Json => {
-            for e in &metrics.limit_excesses {
-                tracing::warn!("the trajectory exceeds a joint limit: {e}");
-            }
-            let out = json!({
-                "model": model.name(),
-                "method": format!("{:?}", args.method),
-                "joint_names": traj.joint_names,
-                "trajectory": traj.rows(),
-                "metrics": metrics,
-                "report": report,
-                "goal_ee_n": [goal_n.x, goal_n.y, goal_n.z],
-                "units": {"t": "s", "q": "rad (m for prismatic joints)", "rotational_disturbance_rad": "rad", "peak_omega_rad_s": "rad/s", "peak_wheel_torque_nm": "N·m", "peak_wheel_momentum_nms": "N·m·s", "ee_error_m": "m", "peak_joint_speed": "rad/s (m/s)", "peak_joint_acceleration": "rad/s² (m/s²)"},
-            });
-            println!("{}", serde_json::to_string_pretty(&out)?);
+            let doc = plan_output::document(&model, &problem, &outcome)?;
+            println!("{}", serde_json::to_string_pretty(&doc)?);
         }
-        Format::Text => {
-            println!(
-                "model {} — method {:?}, {} samples over {} s",
-                model.name(),
-                args.method,
-                traj.len(),
-                traj.duration()
-            );
-            println!(
-                "  rotational disturbance ∫|Z2 q̇|dt: {:.6e} rad",
-                metrics.rotational_disturbance_rad
-            );
-            println!("  peak |ω|: {:.6e} rad/s", metrics.peak_omega_rad_s);
-            println!(
-                "  peak wheel torque |τ_w,b|: {:.6e} N·m, momentum |h_w,b|: {:.6e} N·m·s",
-                metrics.peak_wheel_torque_nm, metrics.peak_wheel_momentum_nms
-            );
-            println!(
-                "  joint path length: {:.6} rad; end-effector error {:.3e} m",
-                metrics.path_length_rad, ee_error
-            );
-            println!(
-                "  peak joint speed {:.4} rad/s, acceleration {:.4} rad/s²",
-                metrics.peak_joint_speed, metrics.peak_joint_acceleration
-            );
-            if metrics.limit_excesses.is_empty() {
-                println!(
-                    "  joint limits: within the model's position, velocity and acceleration limits"
-                );
-            }
-            for e in &metrics.limit_excesses {
-                println!("  joint limits EXCEEDED: {e}");
-            }
-            println!("  fuel: needs the simulator's lockstep mode");
-            if report != json!({}) {
-                println!("  report: {report}");
-            }
-        }
+        Format::Text => print!(
+            "{}",
+            plan_output::text(&model, &problem, &outcome, args.verbose)
+        ),
     }
-    Ok(())
-}
-
-fn unreachable_goal<T>() -> anyhow::Result<T> {
-    bail!("give a goal: --to Q or --to-ee X,Y[,Z]")
+    if let PlanStatus::StoppedShort { residual_rad } = outcome.status() {
+        tracing::warn!(
+            "the plan stopped {residual_rad:.3e} rad short of the joint goal (exit code \
+             {EXIT_STOPPED_SHORT})"
+        );
+        return Ok(ExitCode::from(EXIT_STOPPED_SHORT));
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -29,22 +29,27 @@ fn plan(method: &str, duration: &str) -> std::process::Output {
         .unwrap()
 }
 
-/// Largest |q̇| and |q̈| over joints by central differences of the sampled positions.
-fn peaks_by_differences(trajectory: &[Value]) -> (f64, f64) {
-    let rows: Vec<Vec<f64>> = trajectory
+/// Largest |q̇| and |q̈| over joints by central differences of the sampled positions
+/// (`trajectory`: the document's `{t, q, qd, qdd}`; only `t` and `q` are used).
+fn peaks_by_differences(trajectory: &Value) -> (f64, f64) {
+    let nums = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let t = nums(&trajectory["t"]);
+    let rows: Vec<Vec<f64>> = trajectory["q"]
+        .as_array()
+        .unwrap()
         .iter()
-        .map(|r| {
-            r.as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_f64().unwrap())
-                .collect()
-        })
+        .map(nums)
         .collect();
     let (mut v, mut a) = (0.0_f64, 0.0_f64);
     for k in 1..rows.len() - 1 {
-        let h = rows[k + 1][0] - rows[k][0];
-        for j in 1..rows[k].len() {
+        let h = t[k + 1] - t[k];
+        for j in 0..rows[k].len() {
             let (qm, q, qp) = (rows[k - 1][j], rows[k][j], rows[k + 1][j]);
             v = v.max(((qp - qm) / (2.0 * h)).abs());
             a = a.max(((qp - 2.0 * q + qm) / (h * h)).abs());
@@ -80,7 +85,7 @@ fn auto_duration_is_the_shortest_within_the_joint_limits() {
         let json: Value = serde_json::from_slice(&out.stdout).unwrap();
         let m = &json["metrics"];
         assert!(m["limit_excesses"].as_array().unwrap().is_empty(), "{m}");
-        let (v, a) = peaks_by_differences(json["trajectory"].as_array().unwrap());
+        let (v, a) = peaks_by_differences(&json["trajectory"]);
         let use_of_limits = (v / 3.0).max((a / 20.0).sqrt());
         println!(
             "{method}: auto duration {:.4} s, peak speed {v:.4} rad/s, acceleration {a:.3} rad/s² \

@@ -61,5 +61,12 @@ code_enum! {
         NotFound = 4 => "not_found",
         /// Anything else failed (kernel, integration); see the note.
         Failed = 5 => "failed",
+        /// Planned, but the paper's joint-goal method stopped short of the joint goal
+        /// (`residual_rad`); the metrics and waypoints are valid.
+        StoppedShort = 6 => "stopped_short",
+        /// Not planned: the planner is computing another plan; ask again later.
+        Busy = 7 => "busy",
+        /// Not planned: cancelled by a cancel request or by the planner's shutdown.
+        Cancelled = 8 => "cancelled",
     }
 }

@@ -31,11 +31,15 @@ pub enum PlanError {
     Unsupported { method: &'static str, needs: String },
     #[error("frame index {0} is out of range")]
     UnknownFrame(usize),
-    #[error("inverse kinematics did not reach {target:?} (error {error_m:.3e} m)")]
-    IkFailed { target: Vec<f64>, error_m: f64 },
     #[error(
-        "no zero-disturbance path reaches the end-effector goal {goal_n:?} m: best \
-         end-effector error {best_error_m:.3e} m; attempts: {attempts}"
+        "no configuration puts the end effector at {target:?} m (inverse kinematics ends \
+         {error_m:.3e} m from it)"
+    )]
+    IkFailed { target: Vec<f64>, error_m: f64 },
+    /// One sentence; the attempts behind it are in `attempts` ([`PlanError::detail`]).
+    #[error(
+        "no zero-disturbance path found to the end-effector goal {goal_n:?} m: the closest \
+         attempt ends {best_error_m:.3e} m from it"
     )]
     ZeroDisturbanceNotFound {
         goal_n: Vec<f64>,
@@ -60,4 +64,35 @@ pub enum PlanError {
     NoRelocation,
     #[error("the grid search found no path")]
     NoGraphPath,
+    #[error("{what} has a value that is not finite (index {index})")]
+    NotFinite { what: &'static str, index: usize },
+    #[error("the model has no frame '{0}'")]
+    UnknownFrameName(String),
+    #[error(
+        "z = {z_m} m is off this planar arm's plane: its end effector stays at z = {plane_z_m} m"
+    )]
+    OffPlane { z_m: f64, plane_z_m: f64 },
+    #[error("{axes} end-effector axes constrained but {coordinates} coordinates given")]
+    AxesMismatch { axes: usize, coordinates: usize },
+    #[error(
+        "this spatial arm takes an X,Y,Z end-effector goal; to constrain x and y only, ask for \
+         the axes x,y explicitly"
+    )]
+    SpatialGoalNeedsZ,
+    #[error(
+        "an `auto` duration needs joint velocity or acceleration limits, and the model gives \
+         none; give the duration in seconds"
+    )]
+    NoRateLimits,
+}
+
+impl PlanError {
+    /// The detail behind a one-sentence refusal (the attempts of the zero-disturbance search),
+    /// for a `--verbose` output or a log.
+    pub fn detail(&self) -> Option<&str> {
+        match self {
+            PlanError::ZeroDisturbanceNotFound { attempts, .. } => Some(attempts),
+            _ => None,
+        }
+    }
 }

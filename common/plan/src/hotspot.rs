@@ -73,10 +73,17 @@ pub struct HotSpotReport {
     pub chosen: HotSpotChoice,
     /// `λ` (rad per rad).
     pub length_weight: f64,
-    /// `∫|Z2 dq|` (rad) and `J` of the refined search path and of the straight line.
+    /// The search's own estimates of `∫|Z2 dq|` (rad, a quadrature along the geometric
+    /// path, used to choose it) and `J` of the refined search path and of the straight line.
+    /// The disturbance of the returned trajectory is `Metrics::rotational_disturbance_rad`
+    /// (Simpson over the timed samples); the two agree to the quadratures' accuracy.
+    #[serde(rename = "search_estimate_disturbance_rad")]
     pub searched_disturbance_rad: f64,
+    #[serde(rename = "search_estimate_cost")]
     pub searched_cost: f64,
+    #[serde(rename = "straight_estimate_disturbance_rad")]
     pub straight_disturbance_rad: f64,
+    #[serde(rename = "straight_estimate_cost")]
     pub straight_cost: f64,
     /// `J` of the raw grid path (trapezoid rule on the grid).
     pub grid_cost: f64,

@@ -3,6 +3,8 @@
 //! time-parameterised trajectory with a velocity [`profile::Profile`], and
 //! [`metrics::compute_metrics`] measures with the kernel.
 //!
+//! - [`solve::plan`]: the one entry point (a [`problem::PlanProblem`] in, a
+//!   [`problem::Plan`] out) that the `edm plan` command and the `edm-planner` service share;
 //! - [`path`]: straight segments, C² splines, ODE-defined curves;
 //! - [`hotspot`]: the hot-spot method as a graph search on the map, refined;
 //! - [`relocate`]: spacecraft relocation for planar two-joint systems;
@@ -27,8 +29,10 @@ pub mod locus;
 pub mod metrics;
 pub mod path;
 pub mod pose;
+pub mod problem;
 pub mod profile;
 pub mod relocate;
+pub mod solve;
 pub mod steer;
 pub mod trajectory;
 pub mod zero;
@@ -37,5 +41,9 @@ pub use ee::{BaseMode, EeTask};
 pub use error::PlanError;
 pub use metrics::{Metrics, compute_metrics};
 pub use pose::SpacecraftPose;
+pub use problem::{
+    DurationSpec, EeAxes, Goal, Method, MethodReport, Plan, PlanProblem, PlanSettings, PlanStatus,
+};
 pub use profile::Profile;
+pub use solve::plan;
 pub use trajectory::{Timing, Trajectory, time_parameterize};

@@ -70,8 +70,12 @@ pub fn sample_count(timing: &Timing) -> Result<usize, PlanError> {
     if !(timing.sample_period_s.is_finite() && timing.sample_period_s > 0.0) {
         return Err(PlanError::NotPositive("sample period"));
     }
-    // In floating point: the quotient may be far beyond usize (1e308 s / 1 ms).
-    let intervals = (t_total / timing.sample_period_s).ceil().max(2.0);
+    // In floating point: the quotient may be far beyond usize (1e308 s / 1 ms). The fewest
+    // intervals no longer than the period, up to rounding (2 s at 1/500 s is 1000, whether
+    // the period came as 0.002 s or as 1/500 Hz).
+    let intervals = (t_total / timing.sample_period_s * (1.0 - 1e-12))
+        .ceil()
+        .max(2.0);
     // Never NaN: both operands are finite and positive (the quotient may be +inf).
     if intervals >= MAX_TRAJECTORY_SAMPLES as f64 {
         return Err(PlanError::TooManySamples {

@@ -9,8 +9,10 @@ use edm_planner::{RunOptions, run};
 /// iceoryx2 request-response on edm/<prefix>/plan and, when a request asks for it, streams the
 /// planned trajectory as joint commands at a fixed rate on edm/<prefix>/joint_command.
 ///
-/// It runs until SIGINT or SIGTERM, then exits 0 with its shared memory removed. A bad or
-/// impossible request is answered with a status and a note, never by stopping. iceoryx2
+/// Plans are computed on a worker thread, one at a time: a request that arrives meanwhile is
+/// answered `busy`, a cancel request answers the running plan `cancelled`. It runs until
+/// SIGINT or SIGTERM (also while planning), then exits 0 with its shared memory removed. A
+/// bad or impossible request is answered with a status and a note, never by stopping. iceoryx2
 /// settings come from the built-in copy of configs/iceoryx2.toml unless EDM_IPC_CONFIG names
 /// a file; EDM_IPC_PREFIX and EDM_IPC_ROOT (or --ipc-prefix, --ipc-root) isolate a set of
 /// processes. Logging: RUST_LOG (default info).
@@ -49,11 +51,13 @@ fn run_service(args: Args) -> anyhow::Result<()> {
     };
     let s = run(model, &settings, &options)?;
     tracing::info!(
-        "stopped after {} requests ({} planned, {} failed), {} commands in {} streams ({} \
-         stopped by newer requests), {} samples skipped",
+        "stopped after {} requests ({} planned, {} failed, {} answered busy, {} plans \
+         cancelled), {} commands in {} streams ({} stopped by newer requests), {} samples skipped",
         s.requests,
         s.planned,
         s.failed,
+        s.busy,
+        s.cancelled,
         s.commands_sent,
         s.streams_completed,
         s.streams_preempted,

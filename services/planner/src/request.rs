@@ -2,16 +2,15 @@
 //! [`PlanSpec`] the planner can use without further checks.
 
 use edm_model::Model;
-use edm_msgs::{PlanBase, PlanGoal, PlanMethod, PlanProfile, PlanRequest};
-use edm_plan::{BaseMode, Profile};
-use nalgebra::Vector3;
+use edm_msgs::{
+    PLAN_ACTION_CANCEL, PLAN_ACTION_PLAN, PlanBase, PlanGoal, PlanMethod, PlanProfile, PlanRequest,
+};
+use edm_plan::{BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, Profile};
 
 /// Longest accepted motion (s).
 pub const MAX_DURATION_S: f64 = 600.0;
 /// Stream / sample rates accepted (Hz).
 pub const RATE_RANGE_HZ: (f64, f64) = (1.0, 10_000.0);
-/// Most samples of one trajectory.
-pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// Why a request cannot be planned as sent.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -26,40 +25,27 @@ pub enum RequestError {
     BadDuration(f64),
     #[error("rate {0} Hz: must be in [1, 10000] Hz")]
     BadRate(f64),
-    #[error("{samples} samples ({duration_s} s at {rate_hz} Hz) exceed {MAX_SAMPLES}")]
-    TooManySamples {
-        samples: usize,
-        duration_s: f64,
-        rate_hz: f64,
-    },
-    #[error("end-effector goals have 2 or 3 axes, not {0}")]
+    #[error("end-effector goals have 2 or 3 coordinates, not {0}")]
     BadEeDims(u8),
+    #[error("end-effector axes code {0}: give 0 (every axis of the arm), 2 (x, y) or 3 (x, y, z)")]
+    BadEeAxes(u8),
 }
 
-/// The goal of a plan.
+/// What a request asks for.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Goal {
-    /// Joint values (rad or m), model order.
-    Joints(Vec<f64>),
-    /// Inertial end-effector position (m), first `dims` axes used.
-    EndEffector {
-        position_n: Vector3<f64>,
-        dims: usize,
-    },
+pub enum Action {
+    /// Plan (and maybe stream) this.
+    Plan(Box<PlanSpec>),
+    /// Cancel the plan being computed.
+    Cancel,
 }
 
-/// A checked request.
+/// A checked plan request.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanSpec {
     pub request_id: u64,
-    pub method: PlanMethod,
-    pub profile: Profile,
-    pub base: BaseMode,
-    /// Start configuration (rad or m).
-    pub from: Vec<f64>,
-    pub goal: Goal,
-    /// Duration (s).
-    pub duration_s: f64,
+    /// The problem for [`edm_plan::plan`], the same one `edm plan` solves.
+    pub problem: PlanProblem,
     /// Sample and stream rate (Hz).
     pub rate_hz: f64,
     pub stream: bool,
@@ -73,15 +59,46 @@ fn finite(field: &'static str, v: &[f64]) -> Result<(), RequestError> {
     }
 }
 
-impl PlanSpec {
+/// The request's method as the library's.
+pub fn method(m: PlanMethod) -> Method {
+    match m {
+        PlanMethod::Straight => Method::Straight,
+        PlanMethod::HotSpot => Method::HotSpot,
+        PlanMethod::Relocate => Method::Relocate,
+        PlanMethod::ZeroDisturbance => Method::ZeroDisturbance,
+    }
+}
+
+impl Action {
     /// Checks `req` against `model`; `default_rate_hz` applies when the request gives 0.
+    pub fn parse(
+        req: &PlanRequest,
+        model: &Model,
+        default_rate_hz: f64,
+    ) -> Result<Action, RequestError> {
+        let code = |field: &'static str, code: u8| RequestError::UnknownCode { field, code };
+        match req.action {
+            PLAN_ACTION_CANCEL => return Ok(Action::Cancel),
+            PLAN_ACTION_PLAN => {}
+            other => return Err(code("action", other)),
+        }
+        Ok(Action::Plan(Box::new(PlanSpec::parse(
+            req,
+            model,
+            default_rate_hz,
+        )?)))
+    }
+}
+
+impl PlanSpec {
+    /// Checks a plan request against `model`; `default_rate_hz` applies when it gives 0.
     pub fn parse(
         req: &PlanRequest,
         model: &Model,
         default_rate_hz: f64,
     ) -> Result<PlanSpec, RequestError> {
         let code = |field: &'static str, code: u8| RequestError::UnknownCode { field, code };
-        let method = PlanMethod::from_code(req.method).ok_or(code("method", req.method))?;
+        let m = PlanMethod::from_code(req.method).ok_or(code("method", req.method))?;
         let profile =
             match PlanProfile::from_code(req.profile).ok_or(code("profile", req.profile))? {
                 PlanProfile::ConstantAcceleration => Profile::ConstantAcceleration,
@@ -113,20 +130,28 @@ impl PlanSpec {
                 if !(2..=3).contains(&req.ee_dims) {
                     return Err(RequestError::BadEeDims(req.ee_dims));
                 }
-                let dims = usize::from(req.ee_dims);
-                let g = &req.goal_ee_n_m;
-                finite("goal_ee_n_m", &g[..dims])?;
-                let z = if dims == 3 { g[2] } else { 0.0 };
-                Goal::EndEffector {
-                    position_n: Vector3::new(g[0], g[1], z),
-                    dims,
-                }
+                let coordinates = req.goal_ee_n_m[..usize::from(req.ee_dims)].to_vec();
+                finite("goal_ee_n_m", &coordinates)?;
+                let axes = match req.ee_axes {
+                    0 => None,
+                    2 => Some(EeAxes::Xy),
+                    3 => Some(EeAxes::Xyz),
+                    other => return Err(RequestError::BadEeAxes(other)),
+                };
+                Goal::EndEffector { coordinates, axes }
             }
         };
-        let d = req.duration_s;
-        if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
-            return Err(RequestError::BadDuration(d));
-        }
+        let duration = match req.duration_auto {
+            0 => {
+                let d = req.duration_s;
+                if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
+                    return Err(RequestError::BadDuration(d));
+                }
+                DurationSpec::Seconds(d)
+            }
+            1 => DurationSpec::Auto,
+            other => return Err(code("duration_auto", other)),
+        };
         let rate_hz = if req.stream_rate_hz == 0.0 {
             default_rate_hz
         } else {
@@ -135,32 +160,22 @@ impl PlanSpec {
         if !(rate_hz.is_finite() && (RATE_RANGE_HZ.0..=RATE_RANGE_HZ.1).contains(&rate_hz)) {
             return Err(RequestError::BadRate(rate_hz));
         }
-        let samples = (d * rate_hz).round() as usize + 1;
-        if samples > MAX_SAMPLES {
-            return Err(RequestError::TooManySamples {
-                samples,
-                duration_s: d,
-                rate_hz,
-            });
-        }
+        let frame = req.ee_frame();
         Ok(PlanSpec {
             request_id: req.request_id,
-            method,
-            profile,
-            base,
-            from,
-            goal,
-            duration_s: d,
+            problem: PlanProblem {
+                method: method(m),
+                from,
+                goal,
+                ee_frame: (!frame.is_empty()).then_some(frame),
+                base,
+                profile,
+                duration,
+                sample_period_s: 1.0 / rate_hz,
+            },
             rate_hz,
             stream: req.stream != 0,
         })
-    }
-
-    /// The sample period (s): the duration divided into a whole number of periods of about
-    /// `1/rate` (so the last sample lands on the duration).
-    pub fn sample_period_s(&self) -> f64 {
-        let intervals = (self.duration_s * self.rate_hz).round().max(1.0);
-        self.duration_s / intervals
     }
 }
 
@@ -186,13 +201,38 @@ mod tests {
         let m = edm_testkit::shipped_model("table2_three_link");
         let s = PlanSpec::parse(&request(3), &m, 500.0).unwrap();
         assert_eq!(s.rate_hz, 500.0);
-        assert!((s.sample_period_s() - 2e-3).abs() < 1e-15);
+        assert_eq!(s.problem.sample_period_s, 2e-3);
         assert_eq!(
-            s.goal,
+            s.problem.goal,
             Goal::EndEffector {
-                position_n: Vector3::new(1.0, 2.0, 0.0),
-                dims: 2
+                coordinates: vec![1.0, 2.0],
+                axes: None
             }
+        );
+        assert_eq!(s.problem.duration, DurationSpec::Seconds(2.0));
+        let mut r = request(3);
+        r.duration_auto = 1;
+        r.ee_axes = 3;
+        r.set_ee_frame("tip");
+        let s = PlanSpec::parse(&r, &m, 500.0).unwrap();
+        assert_eq!(s.problem.duration, DurationSpec::Auto);
+        assert_eq!(s.problem.ee_frame.as_deref(), Some("tip"));
+        let mut r = request(3);
+        r.action = PLAN_ACTION_CANCEL;
+        assert_eq!(Action::parse(&r, &m, 500.0), Ok(Action::Cancel));
+        r.action = 7;
+        assert!(matches!(
+            Action::parse(&r, &m, 500.0),
+            Err(RequestError::UnknownCode {
+                field: "action",
+                code: 7
+            })
+        ));
+        let mut r = request(3);
+        r.ee_axes = 1;
+        assert_eq!(
+            PlanSpec::parse(&r, &m, 500.0),
+            Err(RequestError::BadEeAxes(1))
         );
         assert!(matches!(
             PlanSpec::parse(&request(2), &m, 500.0),

@@ -1,17 +1,30 @@
 //! Writing a plan, or why there is none, into a [`PlanResponse`].
 
 use edm_msgs::{MAX_JOINTS, PLAN_WAYPOINTS, PlanResponse, PlanStatus};
+use edm_plan::{Plan, PlanStatus as Outcome};
 
-use crate::planning::{PlanFailure, Planned};
+use crate::planning::PlanFailure;
 
 /// The response to a planned request. `stream_first_sequence` is the sequence of the first
 /// streamed command (0 if not streamed).
-pub fn planned(request_id: u64, plan: &Planned, stream_first_sequence: u64) -> PlanResponse {
+pub fn planned(request_id: u64, plan: &Plan, stream_first_sequence: u64) -> PlanResponse {
     let mut r = PlanResponse::ZERO;
     let traj = &plan.trajectory;
     let m = &plan.metrics;
     r.request_id = request_id;
-    r.status = PlanStatus::Planned.code();
+    match plan.status {
+        Outcome::Reached => r.status = PlanStatus::Planned.code(),
+        Outcome::StoppedShort { residual_rad } => {
+            r.status = PlanStatus::StoppedShort.code();
+            r.residual_rad = residual_rad;
+        }
+    }
+    r.ee_axes = plan.settings.ee_axes.len() as u8;
+    r.duration_auto = u8::from(plan.settings.duration_auto);
+    r.goal_ee_n_m = [plan.goal_ee_n.x, plan.goal_ee_n.y, plan.goal_ee_n.z];
+    r.peak_joint_speed = m.peak_joint_speed;
+    r.peak_joint_acceleration = m.peak_joint_acceleration;
+    r.limit_excess_count = u32::try_from(m.limit_excesses.len()).unwrap_or(u32::MAX);
     r.streaming = u8::from(stream_first_sequence > 0);
     r.stream_first_sequence = stream_first_sequence;
     let period = if traj.len() > 1 {
@@ -57,5 +70,26 @@ pub fn failed(request_id: u64, failure: &PlanFailure) -> PlanResponse {
     r.status = failure.status().code();
     // The failure and its causes: a note carries no error chain of its own.
     r.set_note(&edm_process::error_chain(failure));
+    r
+}
+
+/// The answer to a request that arrived while another plan was being computed.
+pub fn busy(request_id: u64, computing: u64) -> PlanResponse {
+    let mut r = PlanResponse::ZERO;
+    r.request_id = request_id;
+    r.status = PlanStatus::Busy.code();
+    r.set_note(&format!(
+        "busy: the planner is computing request {computing}; ask again when it is answered, \
+         or cancel it"
+    ));
+    r
+}
+
+/// The answer to a request whose plan was cancelled (`why`: by whom).
+pub fn cancelled(request_id: u64, why: &str) -> PlanResponse {
+    let mut r = PlanResponse::ZERO;
+    r.request_id = request_id;
+    r.status = PlanStatus::Cancelled.code();
+    r.set_note(&format!("cancelled {why}"));
     r
 }

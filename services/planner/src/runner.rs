@@ -1,17 +1,22 @@
-//! The process loop: the plan server, the joint-command publisher, the stream timer, shutdown.
+//! The process loop: the plan server, the joint-command publisher, the stream timer, the
+//! planning worker, shutdown.
 //!
+//! Planning runs on the [`Worker`] thread; the loop only takes requests, hands one to the
+//! worker and answers it when the worker is done. While a plan is computed the loop answers
+//! every other request at once — `busy`, or `cancelled` for the plan a cancel request stops —
+//! and a SIGINT/SIGTERM ends it at once (the request being planned is answered `cancelled`).
 //! Idle, the loop sleeps in an iceoryx2 WaitSet on the plan server and the shutdown wake-up;
-//! the shell's janitor thread ([`edm_service::Shell`]) removes dead nodes' resources, also
-//! while a trajectory is streamed. While a trajectory is
-//! streamed, it sleeps on a `CLOCK_MONOTONIC` timerfd at the stream's period, publishes one
+//! planning, it wakes every [`WORKER_POLL`] to collect the result. The shell's janitor thread
+//! ([`edm_service::Shell`]) removes dead nodes' resources. While a trajectory is streamed,
+//! it sleeps on a `CLOCK_MONOTONIC` timerfd at the stream's period, publishes one
 //! [`JointCommand`] per tick (skipping samples only after missed ticks, to stay on the time
-//! grid) and answers requests between ticks; a new request stops the running stream first.
+//! grid) and takes requests between ticks; a new plan request stops the running stream first.
 
-use std::time::Instant;
+use std::time::Duration;
 
 use edm_ipc::{
-    CallbackProgression, IpcSettings, PublishError, RpcServeError, StreamPublisher,
-    shutdown_requested,
+    CallbackProgression, HeldRequest, IpcSettings, PublishError, RpcServeError, RpcServer,
+    StreamPublisher, shutdown_requested,
 };
 use edm_model::Model;
 use edm_msgs::{JointCommand, PlanRequest, PlanResponse};
@@ -19,15 +24,19 @@ use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_service::{LoopWaitSet, Shell, ShellError};
 
 use crate::planning::{PlanFailure, Planner};
-use crate::request::PlanSpec;
+use crate::request::Action;
 use crate::response;
 use crate::stream::TrajectoryStream;
+use crate::worker::{Done, Worker, WorkerError};
 
 /// Default stream and sample rate (Hz).
 pub const DEFAULT_RATE_HZ: f64 = 1000.0;
 
 /// The janitor's dead-node cleanup period (ns).
 pub const DEAD_NODE_CLEANUP_NS: u64 = 1_000_000_000;
+
+/// How often the loop looks for the worker's result while a plan is computed.
+pub const WORKER_POLL: Duration = Duration::from_millis(1);
 
 /// What went wrong while running.
 #[derive(Debug, thiserror::Error)]
@@ -40,6 +49,8 @@ pub enum ServiceError {
     Publish(#[from] PublishError),
     #[error("answering a plan request")]
     Serve(#[from] RpcServeError),
+    #[error(transparent)]
+    Worker(#[from] WorkerError),
 }
 
 /// Options of one run.
@@ -66,6 +77,10 @@ pub struct RunSummary {
     pub requests: u64,
     pub planned: u64,
     pub failed: u64,
+    /// Requests answered `busy` (another plan was being computed).
+    pub busy: u64,
+    /// Plans cancelled (by a cancel request or the shutdown).
+    pub cancelled: u64,
     pub streams_completed: u64,
     /// Streams stopped by a newer request.
     pub streams_preempted: u64,
@@ -74,12 +89,31 @@ pub struct RunSummary {
     pub samples_skipped: u64,
 }
 
+type Server = RpcServer<PlanRequest, PlanResponse>;
+type Held = HeldRequest<PlanRequest, PlanResponse>;
+
+/// What the worker is doing.
+enum Work {
+    Idle,
+    /// Planning the held request.
+    Planning {
+        held: Held,
+        request_id: u64,
+    },
+    /// Finishing a cancelled plan, whose result is dropped.
+    Discarding {
+        request_id: u64,
+    },
+}
+
 /// The loop's state between requests and ticks.
 struct State {
-    planner: Planner,
+    model: Model,
+    worker: Worker,
+    work: Work,
     options: RunOptions,
     stream: Option<TrajectoryStream>,
-    /// A stream planned during the last `serve`, to start once the responses are out.
+    /// A stream planned since the last tick, to start once its response is out.
     starting: Option<TrajectoryStream>,
     /// Sequence of the next joint command (strictly increasing over the whole run).
     next_sequence: u64,
@@ -87,21 +121,97 @@ struct State {
 }
 
 impl State {
-    /// Plans one request and answers it.
-    fn handle(&mut self, req: &PlanRequest) -> PlanResponse {
-        self.summary.requests += 1;
+    fn stop_stream(&mut self, why: &str) {
         if let Some(old) = self.stream.take().or_else(|| self.starting.take()) {
             let (sent, _) = old.progress();
             self.summary.streams_preempted += 1;
-            tracing::info!(sent, "a new request stops the running stream");
+            tracing::info!(sent, "{why} stops the running stream");
         }
-        let started = Instant::now();
-        let outcome = PlanSpec::parse(req, self.planner.model(), self.options.default_rate_hz)
-            .map_err(PlanFailure::from)
-            .and_then(|spec| self.planner.plan(&spec).map(|p| (spec, p)));
-        let ms = started.elapsed().as_secs_f64() * 1e3;
+    }
+
+    /// Takes every pending request: answers it at once, or hands it to the worker.
+    fn take_requests(&mut self, server: &Server) -> Result<(), ServiceError> {
+        while let Some(held) = server.take()? {
+            self.summary.requests += 1;
+            let req = *held.payload();
+            match Action::parse(&req, &self.model, self.options.default_rate_hz) {
+                Err(e) => {
+                    let failure = PlanFailure::from(e);
+                    self.summary.failed += 1;
+                    tracing::warn!(
+                        request = req.request_id,
+                        "invalid request: {}",
+                        edm_process::error_chain(&failure)
+                    );
+                    server.answer(held, response::failed(req.request_id, &failure))?;
+                }
+                Ok(Action::Cancel) => {
+                    self.stop_stream("a cancel request");
+                    let note = match std::mem::replace(&mut self.work, Work::Idle) {
+                        Work::Planning {
+                            held: planning,
+                            request_id,
+                        } => {
+                            self.summary.cancelled += 1;
+                            let by = format!("by request {}", req.request_id);
+                            server.answer(planning, response::cancelled(request_id, &by))?;
+                            self.work = Work::Discarding { request_id };
+                            format!("request {request_id}")
+                        }
+                        other => {
+                            self.work = other;
+                            "nothing: no plan was being computed".to_owned()
+                        }
+                    };
+                    tracing::info!(request = req.request_id, "cancel request: cancelled {note}");
+                    server.answer(held, response::cancelled(req.request_id, &note))?;
+                }
+                Ok(Action::Plan(spec)) => match &self.work {
+                    Work::Planning { request_id, .. } | Work::Discarding { request_id } => {
+                        self.summary.busy += 1;
+                        let busy = response::busy(req.request_id, *request_id);
+                        server.answer(held, busy)?;
+                    }
+                    Work::Idle => {
+                        self.stop_stream("a new request");
+                        self.worker.submit(*spec)?;
+                        self.work = Work::Planning {
+                            held,
+                            request_id: req.request_id,
+                        };
+                    }
+                },
+            }
+        }
+        Ok(())
+    }
+
+    /// Answers the worker's result, if it is there.
+    fn collect(&mut self, server: &Server) -> Result<(), ServiceError> {
+        let Some(done) = self.worker.try_done()? else {
+            return Ok(());
+        };
+        match std::mem::replace(&mut self.work, Work::Idle) {
+            Work::Planning { held, .. } => {
+                let response = self.answer_done(done);
+                server.answer(held, response)?;
+            }
+            Work::Discarding { request_id } => {
+                tracing::info!(
+                    request = request_id,
+                    "the cancelled plan finished ({:.1} ms); its result is dropped",
+                    done.ms
+                );
+            }
+            Work::Idle => {}
+        }
+        Ok(())
+    }
+
+    fn answer_done(&mut self, done: Done) -> PlanResponse {
+        let Done { spec, outcome, ms } = done;
         match outcome {
-            Ok((spec, plan)) => {
+            Ok(plan) => {
                 self.summary.planned += 1;
                 let first = if spec.stream {
                     let first = self.next_sequence;
@@ -112,25 +222,25 @@ impl State {
                     0
                 };
                 tracing::info!(
-                    request = req.request_id,
-                    method = ?spec.method,
+                    request = spec.request_id,
+                    method = ?spec.problem.method,
                     samples = plan.trajectory.len(),
                     disturbance_rad = plan.metrics.rotational_disturbance_rad,
                     stream = spec.stream,
                     "planned in {ms:.1} ms: {}",
                     plan.summary
                 );
-                response::planned(req.request_id, &plan, first)
+                response::planned(spec.request_id, &plan, first)
             }
             Err(failure) => {
                 self.summary.failed += 1;
                 tracing::warn!(
-                    request = req.request_id,
+                    request = spec.request_id,
                     status = ?failure.status(),
                     "not planned ({ms:.1} ms): {}",
                     edm_process::error_chain(&failure)
                 );
-                response::failed(req.request_id, &failure)
+                response::failed(spec.request_id, &failure)
             }
         }
     }
@@ -177,7 +287,9 @@ fn serve_until_shutdown(
         options.default_rate_hz
     );
     let mut state = State {
-        planner: Planner::new(model),
+        worker: Worker::start(Planner::new(model.clone()))?,
+        model,
+        work: Work::Idle,
         options: options.clone(),
         stream: None,
         starting: None,
@@ -204,19 +316,25 @@ fn serve_until_shutdown(
                 state.stream = None;
                 timer = None;
             }
-            server.serve(|req| state.handle(req))?;
+            state.take_requests(&server)?;
         } else {
             let mut asked = false;
-            waitset.wait(|id| {
+            let mut on_event = |id: edm_ipc::WaitSetAttachmentId<edm_ipc::Ipc>| {
                 asked |= id.has_event_from(&request_guard);
                 CallbackProgression::Continue
-            })?;
+            };
+            if matches!(state.work, Work::Idle) {
+                waitset.wait(&mut on_event)?;
+            } else {
+                waitset.wait_timeout(&mut on_event, WORKER_POLL)?;
+            }
             if asked {
-                server.serve(|req| state.handle(req))?;
+                state.take_requests(&server)?;
             }
         }
-        // A stream planned while serving starts now, after its response went out: the first
-        // command at once, the rest on the timer.
+        state.collect(&server)?;
+        // A stream planned since the last tick starts now, after its response went out: the
+        // first command at once, the rest on the timer.
         if let Some(mut stream) = state.starting.take() {
             if let Some(cmd) = stream.advance(1, now_ns()) {
                 commands.publish(cmd)?;
@@ -236,6 +354,17 @@ fn serve_until_shutdown(
             sent = stream.progress().0,
             "shutdown stops the running stream"
         );
+    }
+    if let Work::Planning { held, request_id } = std::mem::replace(&mut state.work, Work::Idle) {
+        state.summary.cancelled += 1;
+        tracing::info!(
+            request = request_id,
+            "shutdown cancels the plan being computed"
+        );
+        server.answer(
+            held,
+            response::cancelled(request_id, "by the planner's shutdown"),
+        )?;
     }
     Ok(state.summary)
 }

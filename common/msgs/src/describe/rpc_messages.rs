@@ -64,7 +64,7 @@ pub fn plan_request() -> MessageDesc {
             field!(T, request_id).means("chosen by the client, echoed in the response"),
             field!(T, duration_s)
                 .unit("s")
-                .means("duration of the motion"),
+                .means("duration of the motion; unused when duration_auto is 1"),
             field!(T, stream_rate_hz).unit("Hz").means(
                 "rate of the joint-command stream and the trajectory's sample rate; 0: the \
                  planner's default",
@@ -83,7 +83,17 @@ pub fn plan_request() -> MessageDesc {
                 .codes("PlanGoal")
                 .means("which goal is given: to (joints) or goal_ee_n_m"),
             field!(T, stream).means("1: stream the trajectory on joint_command; 0: only answer"),
-            field!(T, ee_dims).means("inertial axes of the end-effector goal: 2 (x, y) or 3"),
+            field!(T, ee_dims).means("coordinates given in goal_ee_n_m: 2 (x, y) or 3 (x, y, z)"),
+            field!(T, ee_axes).means(
+                "inertial axes the end-effector goal constrains: 0 every axis of the arm (x, y \
+                 planar, x, y, z spatial), 2 x and y only, 3 x, y, z",
+            ),
+            field!(T, duration_auto).means(
+                "1: the shortest duration within the model's joint rate limits (duration_s \
+                 unused)",
+            ),
+            field!(T, action)
+                .means("0: plan this request; 1: cancel the plan being computed, plan nothing"),
             field!(T, reserved).reserved(),
             field!(T, from)
                 .unit("rad | m")
@@ -97,6 +107,9 @@ pub fn plan_request() -> MessageDesc {
                 "end-effector goal, spacecraft at the inertial origin with body axes = \
                  inertial axes at the start",
             ),
+            field!(T, ee_frame)
+                .utf8()
+                .means("end-effector frame name; empty: the model's end effector"),
         ],
     )
 }
@@ -132,21 +145,38 @@ pub fn plan_response() -> MessageDesc {
                 .means("joint-space length of the path"),
             field!(T, ee_error_m)
                 .unit("m")
-                .means("end-effector distance from the goal at the end; NaN without an end-effector goal"),
+                .means("end-effector distance from the goal at the end over the constrained axes (all three for a joint goal); NaN when not planned"),
+            field!(T, residual_rad)
+                .unit("rad | m")
+                .means("joint-space distance the trajectory ends short of a joint goal (status stopped_short); 0 otherwise"),
+            field!(T, peak_joint_speed)
+                .unit("rad/s | m/s")
+                .means("largest |qd_j| over joints and samples"),
+            field!(T, peak_joint_acceleration)
+                .unit("rad/s^2 | m/s^2")
+                .means("largest |qdd_j| over joints and samples"),
             field!(T, sample_count).means("samples of the trajectory (= streamed commands)"),
             field!(T, waypoint_count).means("valid entries of waypoints and waypoint_t_s"),
             field!(T, dof).means("joints used in final_q and each waypoint"),
+            field!(T, limit_excess_count)
+                .means("joint limits (position, velocity, acceleration per joint) the trajectory exceeds"),
             field!(T, status).codes("PlanStatus").means("the outcome"),
             field!(T, streaming).means("1 if the trajectory is being streamed"),
             field!(T, segments).means(
                 "horizontal segments of a zero-disturbance end-effector path (stops in \
                  between), else 1",
             ),
+            field!(T, ee_axes)
+                .means("inertial axes the end-effector goal constrained: 2 (x, y), 3 (x, y, z), 0 for a joint goal"),
+            field!(T, duration_auto).means("1 if the duration was sized by the joint rate limits"),
             field!(T, reserved).reserved(),
             field!(T, final_q)
                 .unit("rad | m")
                 .count("dof")
                 .means("the last configuration"),
+            field!(T, goal_ee_n_m).unit("m").frame("inertial").means(
+                "the end-effector goal: the given one, or the joint goal's end-effector position with the spacecraft held at the start",
+            ),
             field!(T, waypoint_t_s)
                 .unit("s")
                 .count("waypoint_count")

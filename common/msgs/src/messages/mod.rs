@@ -18,7 +18,10 @@ pub use command::JointCommand;
 pub use disturbance::{DisturbanceReport, SaturationWarning, WheelCommand};
 pub use health::{Event, Health};
 pub use model_info::{ModelInfoRequest, ModelInfoResponse, NAME_BYTES};
-pub use plan::{PLAN_NOTE_BYTES, PLAN_WAYPOINTS, PlanRequest, PlanResponse};
+pub use plan::{
+    PLAN_ACTION_CANCEL, PLAN_ACTION_PLAN, PLAN_FRAME_BYTES, PLAN_NOTE_BYTES, PLAN_WAYPOINTS,
+    PlanRequest, PlanResponse,
+};
 pub use state::{SimState, WheelTelemetry};
 pub use text::{decode_text, encode_text};
 
