@@ -61,6 +61,49 @@ fn rows(v: &Value) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The rows of `"key": [[…], …]` in the `"trajectory"` object of a document's text, parsed
+/// by Rust's correctly rounded `str::parse` (serde_json's default float parsing may be off
+/// by an ulp, and the test compares bit for bit).
+fn exact_rows(text: &str, key: &str) -> Vec<Vec<f64>> {
+    let from = text.find("\"trajectory\": {").unwrap();
+    let open = format!("\"{key}\": [");
+    let start = from + text[from..].find(&open).unwrap() + open.len() - 1;
+    let (mut rows, mut row, mut token) = (Vec::new(), Vec::new(), String::new());
+    let mut depth = 0;
+    for c in text[start..].chars() {
+        match c {
+            '[' => depth += 1,
+            ']' | ',' => {
+                if !token.is_empty() {
+                    row.push(token.parse::<f64>().unwrap());
+                    token.clear();
+                }
+                if c == ']' {
+                    depth -= 1;
+                    if depth == 1 {
+                        rows.push(std::mem::take(&mut row));
+                    }
+                    if depth == 0 {
+                        break;
+                    }
+                }
+            }
+            c if c.is_whitespace() => {}
+            c => token.push(c),
+        }
+    }
+    rows
+}
+
+/// The number `"key": x` in the `object` of a document's text, parsed exactly.
+fn exact_number(text: &str, object: &str, key: &str) -> f64 {
+    let from = text.find(&format!("\"{object}\": {{")).unwrap();
+    let open = format!("\"{key}\": ");
+    let start = from + text[from..].find(&open).unwrap() + open.len();
+    let end = start + text[start..].find([',', '\n', '}']).unwrap();
+    text[start..end].trim().parse().unwrap()
+}
+
 struct Io<'n> {
     client: RpcClient<PlanRequest, PlanResponse>,
     commands: StreamSubscriber<JointCommand>,
@@ -111,14 +154,26 @@ fn request(id: u64, method: PlanMethod, goal: &[f64], duration_s: Option<f64>) -
     r
 }
 
-/// Every command of a stream of `count` samples.
-fn receive(io: &Io, count: usize) -> Vec<JointCommand> {
-    let mut got = Vec::new();
-    let done = wait_until(60 * SECOND, || {
-        io.commands.take_all(|c| got.push(*c)).unwrap();
-        got.len() >= count
-    });
-    assert!(done, "{} of {count} commands", got.len());
+/// The commands of the stream of response `r`, by sample index (`None`: not received — a
+/// loaded machine may fall behind the subscriber's buffer); waits for the last sample, which
+/// the planner never skips.
+fn receive(io: &Io, r: &PlanResponse) -> Vec<Option<JointCommand>> {
+    let count = r.sample_count as usize;
+    let first = r.stream_first_sequence;
+    let mut got = vec![None; count];
+    let start = Instant::now();
+    while got[count - 1].is_none() {
+        assert!(start.elapsed() < 60 * SECOND, "the stream never ended");
+        io.commands
+            .take_all(|c| {
+                let k = c.sequence.wrapping_sub(first) as usize;
+                if k < count {
+                    got[k] = Some(*c);
+                }
+            })
+            .unwrap();
+        std::thread::sleep(Duration::from_micros(200));
+    }
     got
 }
 
@@ -172,27 +227,35 @@ fn the_cli_and_the_planner_return_the_same_trajectory_auto_durations_included() 
             .call(request(k as u64 + 1, *code, goal, *duration), PLAN_TIMEOUT)
             .unwrap();
         assert_eq!(r.status(), Some(PlanStatus::Planned), "{}", r.note());
-        let commands = receive(&io, r.sample_count as usize);
-        // Every sample equal, bit for bit: the JSON's numbers round-trip exactly.
+        let commands = receive(&io, &r);
+        // Every sample received equal, bit for bit (the JSON's numbers round-trip exactly).
         let traj = &doc["trajectory"];
         let (t, q, qd, qdd) = (
             traj["t"].as_array().unwrap().len(),
-            rows(&traj["q"]),
-            rows(&traj["qd"]),
-            rows(&traj["qdd"]),
+            exact_rows(&out, "q"),
+            exact_rows(&out, "qd"),
+            exact_rows(&out, "qdd"),
         );
         assert_eq!(t, commands.len(), "{method} {duration_text}");
+        assert_eq!((q.len(), qd.len(), qdd.len()), (t, t, t));
+        let mut compared = 0;
         for (i, c) in commands.iter().enumerate() {
+            let Some(c) = c else { continue };
             assert_eq!(c.q(), q[i].as_slice(), "{method} sample {i}");
             assert_eq!(c.qd(), qd[i].as_slice(), "{method} sample {i}");
             assert_eq!(c.qdd(), qdd[i].as_slice(), "{method} sample {i}");
+            compared += 1;
         }
-        let m = &doc["metrics"];
-        let f = |key: &str| m[key].as_f64().unwrap();
-        assert_eq!(
-            r.duration_s,
-            doc["settings"]["duration_s"].as_f64().unwrap()
-        );
+        assert!(compared * 2 > t, "only {compared} of {t} samples received");
+        // The response's waypoints are samples of the same trajectory.
+        let count = r.waypoint_count as usize;
+        for k in 0..count {
+            let i = (k * (t - 1) + (count - 1) / 2) / (count - 1);
+            assert_eq!(r.waypoint(k), q[i].as_slice(), "waypoint {k}");
+        }
+        assert_eq!(r.final_q(), q[t - 1].as_slice());
+        let f = |key: &str| exact_number(&out, "metrics", key);
+        assert_eq!(r.duration_s, exact_number(&out, "settings", "duration_s"));
         assert_eq!(
             r.rotational_disturbance_rad,
             f("rotational_disturbance_rad")
@@ -228,9 +291,9 @@ fn attitude_error(s: &SimState) -> f64 {
 }
 
 /// Flies `args` (`edm plan … --via-planner --fly`) through a fresh edm-disturbance +
-/// free-floating edm-sim and returns the largest spacecraft rotation (rad) and the CLI's
-/// JSON document.
-fn fly(name: &str, args: &[&str]) -> (f64, Value) {
+/// free-floating edm-sim and returns the largest and the final spacecraft rotation (rad) and
+/// the CLI's JSON document.
+fn fly(name: &str, args: &[&str]) -> (f64, f64, Value) {
     let mut p = Pipeline::new(name);
     let node = p.node("test");
     let (planner, io) = start_planner(&mut p, &node);
@@ -258,26 +321,55 @@ fn fly(name: &str, args: &[&str]) -> (f64, Value) {
     );
     assert_eq!(code, Some(0), "{err}");
     let doc = json(&out);
-    let samples = doc["waypoints"]["of_samples"].as_u64().unwrap() as usize;
-    let _ = receive(&io, samples);
-    // The simulator runs on after the stream ends (arm held at the last command).
+    // The CLI returns with the response; the stream (2 s) and the simulator's states are
+    // watched while they come, until the last command and 0.5 s after it.
+    let count = doc["waypoints"]["of_samples"].as_u64().unwrap();
+    let last_sequence = doc["stream_first_sequence"].as_u64().unwrap() + count - 1;
     let mut worst = 0.0_f64;
-    let mut last_step = 0;
+    let mut last: Option<SimState> = None;
+    let mut seen = 0usize;
+    let mut ended: Option<Instant> = None;
     let start = Instant::now();
-    while start.elapsed() < 3 * SECOND {
+    while ended.is_none_or(|t| t.elapsed() < SECOND / 2) {
+        assert!(start.elapsed() < 60 * SECOND, "the stream never ended");
+        io.commands
+            .take_all(|c| {
+                if c.sequence == last_sequence {
+                    ended = Some(Instant::now());
+                }
+            })
+            .unwrap();
         states
             .take_all(|s| {
                 worst = worst.max(attitude_error(s));
-                last_step = s.step;
+                last = Some(*s);
+                seen += 1;
             })
             .unwrap();
-        std::thread::sleep(Duration::from_millis(2));
+        std::thread::sleep(Duration::from_micros(200));
     }
     assert!(
-        last_step > 0,
-        "no simulator state; {}",
-        p.process(sim).stderr()
+        seen as u64 > count / 2,
+        "{seen} states seen during {count} commands"
     );
+    let last = last.unwrap_or_else(|| panic!("no simulator state; {}", p.process(sim).stderr()));
+    // The simulator flew the whole path: its arm ends where the plan ends.
+    let end = rows(&doc["waypoints"]["q"]).last().unwrap().clone();
+    println!(
+        "{name}: {} commands accepted, arm at {:?} (plan ends at {end:?}), largest attitude \
+         change {worst:.3e} rad",
+        last.commands_accepted,
+        &last.q[..3]
+    );
+    for j in 0..3 {
+        assert!(
+            (last.q[j] - end[j]).abs() < 1e-6,
+            "joint {j}: {} vs {}; sim stderr:\n{}",
+            last.q[j],
+            end[j],
+            p.process(sim).stderr()
+        );
+    }
     drop((io, states, bus));
     drop(node);
     for i in [planner, svc, sim] {
@@ -286,7 +378,7 @@ fn fly(name: &str, args: &[&str]) -> (f64, Value) {
         assert_eq!(p.process(i).wait(10 * SECOND), Some(0), "{stderr}");
     }
     assert!(p.leftovers().is_empty(), "left: {:?}", p.leftovers());
-    (worst, doc)
+    (worst, attitude_error(&last), doc)
 }
 
 #[test]
@@ -300,7 +392,7 @@ fn fly_streams_a_zero_disturbance_path_that_turns_the_free_floating_spacecraft_1
         "--profile",
         "minimum-jerk",
     ];
-    let (zero, doc) = fly(
+    let (zero, _, doc) = fly(
         "flyzero",
         &[
             &base[..],
@@ -310,12 +402,44 @@ fn fly_streams_a_zero_disturbance_path_that_turns_the_free_floating_spacecraft_1
     );
     let end = rows(&doc["waypoints"]["q"]).last().unwrap().clone();
     let to = format!("--to={},{},{}", end[0], end[1], end[2]);
-    let (straight, _) = fly(
+    let (straight, straight_final, _) = fly(
         "flystraight",
         &[&base[..], &["--method", "straight", &to]].concat(),
     );
-    println!("free floating: zero-disturbance path {zero:.3e} rad, straight {straight:.3e} rad");
-    assert!(straight > 0.01, "{straight}");
+    // Independently: the attitude the straight line gives a free-floating spacecraft, the
+    // chord rule φ = Σ Z2_z(q̄) Δq along q(t) = q0 + (q1 − q0)·s(t/T) (planar: a rotation
+    // about z), its largest |φ| matching what the simulator flew.
+    let m = edm_testkit::shipped_model(MODEL);
+    let mut ws = edm_dynamics::Workspace::new(&m);
+    let at = |tau: f64| -> Vec<f64> {
+        let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        (0..3).map(|j| Q0[j] + (end[j] - Q0[j]) * s).collect()
+    };
+    let (mut phi, mut expected) = (0.0_f64, 0.0_f64);
+    let steps = 20_000;
+    for k in 0..steps {
+        let (a, b) = (
+            at(k as f64 / steps as f64),
+            at((k + 1) as f64 / steps as f64),
+        );
+        let mid: Vec<f64> = a.iter().zip(&b).map(|(x, y)| 0.5 * (x + y)).collect();
+        edm_dynamics::disturbance::disturbance_matrix(&m, &mut ws, &mid).unwrap();
+        phi += (0..3).map(|j| ws.z2()[(2, j)] * (b[j] - a[j])).sum::<f64>();
+        expected = expected.max(phi.abs());
+    }
+    println!(
+        "free floating: zero-disturbance path {zero:.3e} rad, straight {straight:.3e} rad \
+         (chord rule {expected:.3e} rad)"
+    );
+    assert!(
+        (straight - expected).abs() < 0.05 * expected,
+        "{straight} vs {expected}"
+    );
+    assert!(
+        (straight_final - phi.abs()).abs() < 0.05 * expected,
+        "final {straight_final} vs {}",
+        phi.abs()
+    );
     assert!(zero * 100.0 <= straight, "{zero} vs {straight}");
 }
 
@@ -384,6 +508,7 @@ fn the_planner_answers_busy_and_cancel_while_planning_and_stops_at_sigterm() {
     let r = r.unwrap_or_else(|| panic!("not answered at shutdown; {stderr}"));
     assert_eq!(r.status(), Some(PlanStatus::Cancelled), "{}", r.note());
     assert!(stderr.contains("shutdown cancels the plan"), "{stderr}");
+    drop(first);
     drop(io);
     drop(node);
     assert!(p.leftovers().is_empty(), "left: {:?}", p.leftovers());
