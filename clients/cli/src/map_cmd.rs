@@ -96,6 +96,34 @@ fn check_map_args(args: &MapArgs, axes: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--through` must lie in the map's range on every mapped joint; the error names the joint
+/// by name and model index and gives the violated range.
+fn check_through(
+    model: &edm_model::Model,
+    joints: &[usize],
+    ranges: &[(f64, f64)],
+    q: &[f64],
+) -> anyhow::Result<()> {
+    for (&j, &(lo, hi)) in joints.iter().zip(ranges) {
+        if !(lo..=hi).contains(&q[j]) {
+            let joint = &model.joints()[j];
+            let unit = if joint.kind.is_rotational() {
+                "rad"
+            } else {
+                "m"
+            };
+            bail!(
+                "--through: joint {} '{}' (model order) is {} {unit}, outside the map's range \
+                 [{lo}, {hi}] {unit} for it (widen --range or move the point)",
+                j + 1,
+                joint.name,
+                q[j]
+            );
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
     let model = crate::load_model(&args.model)?;
     let n = model.dof();
@@ -132,6 +160,13 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
         }
         None => MapSlice::within_limits(&model, &joints, base.clone(), std::f64::consts::PI)?,
     };
+    // Every check before anything is written: a failing map leaves no partial output.
+    if joints.len() == 3 && through.is_none() {
+        bail!("--through is required for a 3-joint map (the point the surface passes through)");
+    }
+    if let Some(q) = &through {
+        check_through(&model, &joints, &slice.ranges(), q)?;
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let axis: Vec<String> = slice.axis_names(&model);
@@ -222,7 +257,8 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
                 "resolution": res,
                 "sigma_max_range": [lo, hi], "colour_scale": pic.scale,
                 "units": {"sigma": "rad of spacecraft rotation per rad of joint motion", "coordinates": "rad (m for prismatic joints)"},
-                "lines": lines.iter().map(|l| json!({"points": l.points.len(), "length": l.length(), "closed": l.closed, "stops": l.stops})).collect::<Vec<_>>(),
+                "through_rad": seed,
+                "lines": lines.iter().enumerate().map(|(k, l)| json!({"points": l.points.len(), "length": l.length(), "closed": l.closed, "stops": l.stops, "through": seed.is_some() && k == 0})).collect::<Vec<_>>(),
                 "files": ["map.png", "map.svg", "field.csv", "lines.csv"],
             }),
             &out("map.json"),
@@ -236,14 +272,14 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
         let res = args.resolution.unwrap_or(41);
         let field = compute_field3(&model, &slice, [res; 3], &progress)?;
         let names3 = [axis[0].as_str(), axis[1].as_str(), axis[2].as_str()];
-        export::write_field3_csv(&field, names3, &out("field3.csv"))?;
-        let q = through.context("--through is required for a 3-joint map (the surface's point)")?;
+        let q = through.context("--through is required for a 3-joint map")?;
         let c = [q[joints[0]], q[joints[1]], q[joints[2]]];
         let opts = SurfaceOptions {
             half_counts: [60, 60],
             ..SurfaceOptions::default()
         };
         let mesh = zero_disturbance_surface(&model, &slice, c, opts, &progress)?;
+        export::write_field3_csv(&field, names3, &out("field3.csv"))?;
         export::write_obj(&mesh, names3, &out("surface.obj"))?;
         export::write_ply(&mesh, names3, &out("surface.ply"))?;
         let overlays: Vec<PathOverlay3> = files
