@@ -165,7 +165,7 @@ pub(crate) fn run(args: MapArgs) -> anyhow::Result<()> {
         bail!("--through is required for a 3-joint map (the point the surface passes through)");
     }
     if let Some(q) = &through {
-        check_through(&model, &joints, &slice.ranges(), q)?;
+        check_through(&model, &joints, slice.ranges(), q)?;
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
