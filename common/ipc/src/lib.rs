@@ -8,6 +8,9 @@
 //! - [`rpc`]: typed request-response with wake-ups;
 //! - [`shutdown`]: SIGINT/SIGTERM handling for service loops;
 //! - [`waitset`]: WaitSet creation;
+//! - [`permissions`]: owner-only permissions on the domain's files (iceoryx2 makes one
+//!   world-writable);
+//! - [`dead_domain`]: `edm cleanup`'s removal of a dead domain (refused while one lives);
 //! - [`cleanup`] and [`testing`]: listing/removing a domain's files, isolated test domains.
 //!
 //! Payloads are `#[repr(C)]` types deriving [`ZeroCopySend`] with an explicit
@@ -63,8 +66,10 @@
 //! [`shutdown_requested`].
 
 pub mod cleanup;
+pub mod dead_domain;
 pub mod janitor;
 pub mod node;
+pub mod permissions;
 pub mod rpc;
 pub mod settings;
 pub mod shutdown;
@@ -78,11 +83,13 @@ pub type Ipc = iceoryx2::service::ipc::Service;
 pub use cleanup::{
     CleanupError, IpcFiles, list_ipc_files, release_domain_if_unused, remove_ipc_files,
 };
+pub use dead_domain::{DomainCleanup, DomainCleanupError, clean_dead_domain};
 pub use janitor::{DeadNodeJanitor, JanitorEvent};
 pub use node::{
     DeadNodeCleanup, IpcNode, NodeError, NodeInfo, NodeListError, NodeLiveness, cleanup_dead_nodes,
     list_nodes,
 };
+pub use permissions::{Restricted, accessible_to_others, restrict_domain_files};
 pub use rpc::{
     PendingCall, RpcCallError, RpcClient, RpcCreateError, RpcServeError, RpcServer, RpcSettings,
 };

@@ -9,6 +9,8 @@ use iceoryx2::node::{
 use iceoryx2::prelude::{CallbackProgression, Node, NodeBuilder, NodeName, SignalHandlingMode};
 
 use crate::Ipc;
+use crate::cleanup::CleanupError;
+use crate::permissions::{Restricted, restrict_domain_files};
 use crate::settings::IpcSettings;
 use crate::shutdown::{ShutdownError, install_signal_handlers};
 
@@ -173,6 +175,7 @@ pub struct IpcNode {
     node: Node<Ipc>,
     settings: IpcSettings,
     startup_cleanup: DeadNodeCleanup,
+    permissions: Result<Restricted, CleanupError>,
 }
 
 impl IpcNode {
@@ -204,10 +207,14 @@ impl IpcNode {
                 root: settings.root_path().to_path_buf(),
                 source,
             })?;
+        // iceoryx2 creates the domain's node counter world-writable (see
+        // [`crate::permissions`]): take that back now that it exists.
+        let permissions = restrict_domain_files(settings);
         Ok(Self {
             node,
             settings: settings.clone(),
             startup_cleanup,
+            permissions,
         })
     }
 
@@ -234,6 +241,12 @@ impl IpcNode {
     /// The dead nodes [`IpcNode::create`] cleaned up before creating this node.
     pub fn startup_cleanup(&self) -> &DeadNodeCleanup {
         &self.startup_cleanup
+    }
+
+    /// What [`IpcNode::create`] did to the permissions of the domain's files (group and
+    /// other bits removed, see [`crate::permissions`]), or why it could not.
+    pub fn permissions(&self) -> &Result<Restricted, CleanupError> {
+        &self.permissions
     }
 
     /// Cleans up dead nodes again (e.g. periodically in a supervising process).

@@ -4,6 +4,8 @@ use edm_bus::BusError;
 use edm_ipc::iceoryx2::waitset::{WaitSetAttachmentError, WaitSetCreateError, WaitSetRunError};
 use edm_ipc::{NodeError, ShutdownError};
 
+use crate::instance::InstanceError;
+
 /// Why joining a pipeline, a helper thread, the WaitSet or the exit failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ShellError {
@@ -11,6 +13,8 @@ pub enum ShellError {
     Node(#[from] NodeError),
     #[error(transparent)]
     Bus(#[from] BusError),
+    #[error(transparent)]
+    Instance(#[from] InstanceError),
     #[error("starting the dead-node cleanup thread")]
     Janitor(#[source] std::io::Error),
     #[error(transparent)]

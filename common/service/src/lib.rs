@@ -10,6 +10,7 @@
 //! - [`shell`]: [`Shell`] — the iceoryx2 node (with the start-up dead-node cleanup), the
 //!   ports' [`edm_bus::Bus`], the background [`edm_ipc::DeadNodeJanitor`], the start-up and
 //!   shut-down events of a [`ServiceLoop`], releasing the domain at exit;
+//! - [`instance`]: one instance per role per pipeline ([`InstanceClaim`]);
 //! - [`waitset`]: [`LoopWaitSet`], an iceoryx2 WaitSet with the shutdown wake-up attached and
 //!   typed errors;
 //! - [`stats`]: the `--stats-json` file;
@@ -48,12 +49,14 @@
 
 pub mod args;
 pub mod error;
+pub mod instance;
 pub mod shell;
 pub mod stats;
 pub mod waitset;
 
 pub use args::{DEFAULT_PREFIX, PipelineArgs, load_model};
 pub use error::{ShellError, WaitSetError};
+pub use instance::{InstanceClaim, InstanceError, ROLES};
 pub use shell::{DEFAULT_DEAD_NODE_CLEANUP_NS, ServiceLoop, Shell, announce_start, shut_down};
 pub use stats::{Percentiles, write_stats_json};
 pub use waitset::LoopWaitSet;

@@ -10,12 +10,15 @@ use edm_msgs::{EventCode, Occurrence, Severity};
 use edm_os::now_ns;
 
 use crate::error::ShellError;
+use crate::instance::InstanceClaim;
 
 /// The janitor's dead-node cleanup period when a process has no setting of its own (ns).
 pub const DEFAULT_DEAD_NODE_CLEANUP_NS: u64 = 500_000_000;
 
 /// A process joined to a pipeline: its iceoryx2 node (created after removing dead nodes'
-/// resources), the topic prefix, and, once started, the background dead-node janitor.
+/// resources), its claim of its role in the pipeline (one instance per role and prefix, see
+/// [`crate::instance`]), the topic prefix, and, once started, the background dead-node
+/// janitor.
 ///
 /// Dropping it stops the janitor, drops the node and then releases the domain (the last
 /// process of a domain removes iceoryx2's node counter, so nothing stays in /dev/shm): keep
@@ -30,6 +33,7 @@ pub struct Shell {
     // Field order = drop order: the janitor stops, the node goes, then the domain is
     // released.
     janitor: Option<DeadNodeJanitor>,
+    _instance: InstanceClaim,
     node: IpcNode,
     _release: ReleaseDomain,
 }
@@ -45,7 +49,10 @@ impl Drop for ReleaseDomain {
 }
 
 impl Shell {
-    /// Joins the pipeline `prefix` (validated) of the domain `settings` as node `name`.
+    /// Joins the pipeline `prefix` (validated) of the domain `settings` as node `name`, which
+    /// is also the process's role: while a live process holds role `name` of `prefix` in this
+    /// domain, joining fails with [`crate::InstanceError::AlreadyRunning`] naming its pid; a
+    /// dead holder's place is taken after its stale resources were removed.
     pub fn join(
         name: &'static str,
         settings: &IpcSettings,
@@ -62,6 +69,21 @@ impl Shell {
                 "removed the resources of {startup_cleaned} dead iceoryx2 node(s) at start-up"
             );
         }
+        let instance = InstanceClaim::acquire(&node, prefix, name)?;
+        match node.permissions() {
+            Ok(r) => {
+                for (path, mode) in &r.foreign {
+                    tracing::warn!(
+                        "{} (mode {mode:o}) belongs to another user and is open to others",
+                        path.display()
+                    );
+                }
+            }
+            Err(e) => tracing::warn!(
+                "restricting the iceoryx2 files to their owner: {}",
+                edm_process::error_chain(e)
+            ),
+        }
         Ok(Shell {
             name,
             prefix: prefix.to_owned(),
@@ -69,6 +91,7 @@ impl Shell {
             startup_cleaned,
             janitor: None,
             dead_nodes_seen: 0,
+            _instance: instance,
             node,
             _release: release,
         })
