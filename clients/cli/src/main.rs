@@ -2,6 +2,7 @@
 
 mod bench_cmd;
 mod bench_latency;
+mod cleanup_cmd;
 mod command_cmd;
 mod demo_cmd;
 mod experiments_cmd;
@@ -14,6 +15,7 @@ mod plan_cmd;
 mod render;
 mod sim_cmd;
 mod status_cmd;
+mod status_verdict;
 mod values;
 mod z2_cmd;
 
@@ -58,8 +60,11 @@ enum Command {
     Stream(command_cmd::CommandArgs),
     /// Show a running pipeline's reports, wheel commands, warnings, events and health.
     Monitor(monitor_cmd::MonitorArgs),
-    /// A health snapshot of a running pipeline and the processes found.
+    /// A health snapshot of a running pipeline and the processes found; exit code 0 healthy,
+    /// 3 degraded, 4 not answering.
     Status(status_cmd::StatusArgs),
+    /// Remove the shared memory and files a dead iceoryx2 domain left (refused while it lives).
+    Cleanup(cleanup_cmd::CleanupArgs),
     /// Print the interface for clients in other languages: topics, QoS, payload layouts, codes.
     Interface(interface_cmd::InterfaceArgs),
 }
@@ -79,7 +84,11 @@ fn main() -> std::process::ExitCode {
         Command::Demo(a) => demo_cmd::run(a),
         Command::Experiments(a) => experiments_cmd::run(a),
         Command::Monitor(a) => monitor_cmd::run(a),
-        Command::Status(a) => status_cmd::run(a),
+        Command::Status(a) => match status_cmd::run(a) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
+        Command::Cleanup(a) => cleanup_cmd::run(a),
         Command::Interface(a) => interface_cmd::run(a),
     };
     edm_process::exit_code("edm", result)
