@@ -8,7 +8,7 @@ use edm_dynamics::{JointState, Workspace, crba::mass_matrix, evaluate, rnea::bia
 use edm_model::Model;
 use edm_testkit::generate::spatial_chain;
 use edm_testkit::random::{random_q, random_vector, rng};
-use edm_testkit::reference::{body_motions, kinetic_energy, point_velocity};
+use edm_testkit::reference::{body_motions, kinetic_energy, momentum, point_velocity};
 use edm_testkit::{SHIPPED_MODELS, shipped_model};
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -18,8 +18,15 @@ fn models() -> Vec<Model> {
     m
 }
 
+/// `H`, `A` and `B` entry by entry against the naive body-by-body reference: the momentum
+/// rows of `H` (and `[A B]`) are the reference momentum `(p, l)` at the spacecraft origin for a
+/// unit generalized velocity `eᵢ`, and every entry is the polarization
+/// `Hᵢⱼ = T(eᵢ + eⱼ) − T(eᵢ) − T(eⱼ)` of the reference kinetic energy. Tolerance: 1e-10 of
+/// the largest entry — the polarization differences energies of that size, so its rounding
+/// is a few ulps of it; a wrong entry (a missing parallel-axis term, a transposed block) is
+/// off by O(1) of its own size.
 #[test]
-fn mass_matrix_contains_a_and_b_and_is_symmetric_positive_definite() {
+fn mass_matrix_a_and_b_match_the_naive_reference_energy_and_momentum() {
     for model in models() {
         let n = model.dof();
         let mut ws = Workspace::new(&model);
@@ -37,12 +44,51 @@ fn mass_matrix_contains_a_and_b_and_is_symmetric_positive_definite() {
         let (a, b) = (*ws.a(), ws.b().clone());
         mass_matrix(&model, &mut ws, &q).unwrap();
         let h = ws.mass_matrix().clone();
-        assert_eq!(
-            h.view((0, 0), (6, 6)),
-            a.as_view::<nalgebra::Dyn, nalgebra::Dyn, nalgebra::U1, nalgebra::Dyn>()
-        );
-        assert_eq!(h.view((0, 6), (6, n)), b);
-        assert_eq!(h, h.transpose(), "{}", model.name());
+        let unit = |i: usize, j: usize| {
+            let mut nu = vec![0.0; 6 + n];
+            nu[i] += 1.0;
+            nu[j] += 1.0;
+            nu
+        };
+        let motions = |nu: &[f64]| {
+            let v = Vector3::new(nu[0], nu[1], nu[2]);
+            let w = Vector3::new(nu[3], nu[4], nu[5]);
+            body_motions(&model, &q, &v, &w, &nu[6..])
+        };
+        // T(eᵢ) = ½ Hᵢᵢ: `unit(i, i)` is 2eᵢ, T(2eᵢ) = 2 Hᵢᵢ.
+        let diagonal: Vec<f64> = (0..6 + n)
+            .map(|i| 0.5 * kinetic_energy(&motions(&unit(i, i))))
+            .collect();
+        let scale = diagonal.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let tol = 1e-10 * scale;
+        for i in 0..6 + n {
+            for j in 0..6 + n {
+                let reference = if i == j {
+                    diagonal[i]
+                } else {
+                    kinetic_energy(&motions(&unit(i, j))) - 0.5 * (diagonal[i] + diagonal[j])
+                };
+                assert!(
+                    (h[(i, j)] - reference).abs() <= tol,
+                    "{}: H[{i},{j}] = {} vs reference {reference}",
+                    model.name(),
+                    h[(i, j)]
+                );
+            }
+            // The momentum at the spacecraft origin of a unit velocity is column i of [A B].
+            let mut nu = vec![0.0; 6 + n];
+            nu[i] = 1.0;
+            let (p, l, _) = momentum(&motions(&nu));
+            for r in 0..6 {
+                let reference = if r < 3 { p[r] } else { l[r - 3] };
+                let kernel = if i < 6 { a[(r, i)] } else { b[(r, i - 6)] };
+                assert!(
+                    (kernel - reference).abs() <= tol,
+                    "{}: [A B][{r},{i}] = {kernel} vs reference momentum {reference}",
+                    model.name()
+                );
+            }
+        }
         assert!(
             h.clone().cholesky().is_some(),
             "{}: H is positive definite",

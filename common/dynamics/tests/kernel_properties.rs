@@ -216,23 +216,55 @@ fn spatial_arms_have_rank_three_and_nullity_n_minus_three() {
     }
 }
 
+/// `ω_b` and `h_w,b` against the naive body-by-body momentum, not the kernel's own `Z2` and
+/// `S`: `ω_b` is the angular part of the spacecraft twist that makes the reference momentum
+/// zero (a 6×6 solve over reference momenta of unit twists), and `h_w,b` is minus the angular
+/// momentum the arm's motion gives a spacecraft held from rotating but free to translate
+/// (`v = −p(q̇)/m`, then `l(v, 0, q̇)`: the momentum the wheels must take up). Tolerance 1e-9
+/// relative: round-off of a 6×6 solve of a well-conditioned system; a wrong sign or a missing
+/// block is O(1).
 #[test]
-fn omega_and_wheel_momentum_follow_from_z2_and_s() {
+fn omega_and_wheel_momentum_match_the_naive_reference_momentum() {
     for model in all_models() {
         let mut ws = Workspace::new(&model);
         let mut r = rng(7);
         let q = random_q(&model, &mut r);
         let qd = random_vector(model.dof(), &mut r, 1.0);
         eval(&model, &mut ws, &q, &qd);
-        let qd_v = DMatrix::from_column_slice(model.dof(), 1, &qd);
-        let omega = ws.z2() * &qd_v;
-        let omega = Vector3::new(omega[0], omega[1], omega[2]);
-        assert!((omega - ws.omega_b()).norm() <= 1e-14 * omega.norm().max(1e-300));
-        let h = ws.system_inertia_com_b() * omega;
+        let zero = vec![0.0; model.dof()];
+        let reference = |v: Vector3<f64>, w: Vector3<f64>, qd: &[f64]| {
+            let (p, l, _) = momentum(&body_motions(&model, &q, &v, &w, qd));
+            nalgebra::Vector6::new(p[0], p[1], p[2], l[0], l[1], l[2])
+        };
+        let mut a = nalgebra::Matrix6::zeros();
+        for k in 0..6 {
+            let mut twist = nalgebra::Vector6::zeros();
+            twist[k] = 1.0;
+            let col = reference(
+                Vector3::new(twist[0], twist[1], twist[2]),
+                Vector3::new(twist[3], twist[4], twist[5]),
+                &zero,
+            );
+            a.set_column(k, &col);
+        }
+        let arm = reference(Vector3::zeros(), Vector3::zeros(), &qd);
+        let twist = a.lu().solve(&(-arm)).unwrap();
+        let omega = Vector3::new(twist[3], twist[4], twist[5]);
         assert!(
-            (h - ws.wheel_momentum_b()).norm() <= 1e-12 * h.norm(),
-            "{}",
-            model.name()
+            (omega - ws.omega_b()).norm() <= 1e-9 * omega.norm(),
+            "{}: ω {} vs reference {omega}",
+            model.name(),
+            ws.omega_b()
+        );
+        let mass: f64 = model.bodies().iter().map(|b| b.inertia.mass).sum();
+        let p_arm = Vector3::new(arm[0], arm[1], arm[2]);
+        let held = reference(-p_arm / mass, Vector3::zeros(), &qd);
+        let h = -Vector3::new(held[3], held[4], held[5]);
+        assert!(
+            (h - ws.wheel_momentum_b()).norm() <= 1e-9 * h.norm(),
+            "{}: h_w {} vs reference {h}",
+            model.name(),
+            ws.wheel_momentum_b()
         );
     }
 }

@@ -1,9 +1,8 @@
 //! URDFs of real robots (Franka Panda, UR5, KUKA iiwa), mounted on a spacecraft with the
 //! native format's `[[mount]]`, load and give physically consistent results.
 //!
-//! The URDFs are third-party files fetched by `tools/fetch-robot-urdfs.sh` (CI runs it). If
-//! they are absent the test fails when `EDM_REQUIRE_ROBOT_URDFS=1` (as in CI) and says how to
-//! fetch them otherwise.
+//! The URDFs are third-party files fetched by `tools/fetch-robot-urdfs.sh` (`tools/test-all.sh`
+//! and CI run it). If they are absent the test fails and names that command.
 #![allow(clippy::unwrap_used)]
 
 use std::path::PathBuf;
@@ -13,26 +12,24 @@ use edm_testkit::random::{random_q, random_vector, rng};
 use edm_testkit::reference::{body_motions, momentum};
 use nalgebra::{DMatrix, Vector3};
 
-fn urdf_dir() -> Option<PathBuf> {
+/// The fetched robot URDFs; panics (the test fails, naming the command that fetches them)
+/// if they are absent: a test that cannot run does not pass.
+fn urdf_dir() -> PathBuf {
     let dir = std::env::var_os("EDM_ROBOT_URDF_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| edm_testkit::workspace_root().join("target/robot-urdfs"));
-    let complete = ["panda", "ur5", "iiwa"]
-        .iter()
-        .all(|r| dir.join(format!("{r}.urdf")).is_file());
-    if complete {
-        return Some(dir);
-    }
+    let missing: Vec<&str> = ["panda", "ur5", "iiwa"]
+        .into_iter()
+        .filter(|r| !dir.join(format!("{r}.urdf")).is_file())
+        .collect();
     assert!(
-        std::env::var("EDM_REQUIRE_ROBOT_URDFS").as_deref() != Ok("1"),
-        "robot URDFs missing in {}: run tools/fetch-robot-urdfs.sh",
+        missing.is_empty(),
+        "robot URDFs {missing:?} missing in {}: run `tools/fetch-robot-urdfs.sh \
+         target/robot-urdfs` (or `tools/test-all.sh`, which does), or point \
+         EDM_ROBOT_URDF_DIR at a folder that has them",
         dir.display()
     );
-    eprintln!(
-        "SKIPPED: robot URDFs missing in {}; run tools/fetch-robot-urdfs.sh",
-        dir.display()
-    );
-    None
+    dir
 }
 
 /// A 1500 kg spacecraft carrying `robot` on its +x face.
@@ -66,7 +63,7 @@ origin_rpy_rad = [0.0, 1.5707963267948966, 0.0]
 
 #[test]
 fn real_robot_urdfs_load_on_a_spacecraft_and_conserve_momentum() {
-    let Some(dir) = urdf_dir() else { return };
+    let dir = urdf_dir();
     let tmp = std::env::temp_dir().join(format!("edm-real-robots-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     // (robot, movable joints, mimic warnings)
