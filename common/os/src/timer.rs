@@ -232,6 +232,8 @@ mod tests {
         assert!(wakes <= total);
     }
 
+    /// One wait with a (hang-guard) timeout far above the 1 ms period: it must return for
+    /// the timer's descriptor, and the count read then is at least one expiration.
     #[test]
     fn wakes_a_waitset() {
         use iceoryx2::prelude::{WaitSetBuilder, ipc};
@@ -239,16 +241,20 @@ mod tests {
         let waitset = WaitSetBuilder::new().create::<ipc::Service>().unwrap();
         let guard = waitset.attach_notification(&timer).unwrap();
         let mut seen = 0;
-        while seen == 0 {
-            waitset
-                .wait_and_process_once(|id| {
+        let mut woken = false;
+        waitset
+            .wait_and_process_once_with_timeout(
+                |id| {
                     if id.has_event_from(&guard) {
+                        woken = true;
                         seen += timer.read().unwrap().map_or(0, |e| e.count);
                     }
                     iceoryx2::prelude::CallbackProgression::Continue
-                })
-                .unwrap();
-        }
-        assert!(seen >= 1);
+                },
+                std::time::Duration::from_secs(60),
+            )
+            .unwrap();
+        assert!(woken, "the wait returned without the timer's event");
+        assert!(seen >= 1, "woken by the timer, yet no expiration counted");
     }
 }

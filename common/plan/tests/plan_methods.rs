@@ -268,7 +268,7 @@ fn disturbance_of(m: &Model, path: &mut dyn edm_plan::path::JointPath) -> f64 {
 }
 
 #[test]
-fn hot_spot_is_never_worse_than_straight_and_better_in_the_paper_case() {
+fn hot_spot_returns_what_its_cost_chose_and_wins_in_the_paper_case() {
     let m = shipped_model("table1_two_link");
     let deg = std::f64::consts::PI / 180.0;
     // The paper's case (Fig. 8): I in a hot spot (σmax ≈ 1.17, near the stretched arm at
@@ -298,7 +298,40 @@ fn hot_spot_is_never_worse_than_straight_and_better_in_the_paper_case() {
             "{from:?} → {to:?}: straight {d_straight:.4} rad, hot-spot {d_hot:.4} rad ({:?}, λ = {:.4})",
             report.chosen, report.length_weight
         );
-        assert!(d_hot <= d_straight + 1e-9, "{d_hot} > {d_straight}");
+        // The search's own quadrature of ∫|Z2 dq| (64 chords of the line) agrees with this
+        // test's (Simpson over the timed trajectory's |ω|): 1e-3 relative is well above the
+        // two quadratures' difference and far below a wrong path or a wrong rate.
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-3 * b.abs().max(1e-6);
+        assert!(
+            close(report.straight_disturbance_rad, d_straight),
+            "reported straight {} vs measured {d_straight}",
+            report.straight_disturbance_rad
+        );
+        match report.chosen {
+            // The search wins on its cost J = ∫|Z2 dq| + λ·length, and the path returned is
+            // the one it measured.
+            HotSpotChoice::Searched => {
+                assert!(report.searched_within_box);
+                assert!(report.searched_cost < report.straight_cost, "{report:?}");
+                // The search integrates its spline with its own, coarser quadrature (0.4 %
+                // apart in the paper case): 1 % here, still far below the straight line's
+                // three times larger value that a wrong path would show.
+                assert!(
+                    (report.searched_disturbance_rad - d_hot).abs() <= 1e-2 * d_hot,
+                    "reported searched {} vs measured {d_hot}",
+                    report.searched_disturbance_rad
+                );
+            }
+            // Otherwise the straight line itself comes back, unchanged.
+            HotSpotChoice::Straight => {
+                assert!(
+                    !report.searched_within_box
+                        || report.searched_cost >= report.straight_cost * (1.0 - 1e-4),
+                    "{report:?}"
+                );
+                assert_eq!(d_hot, d_straight);
+            }
+        }
         if paper {
             assert_eq!(report.chosen, HotSpotChoice::Searched);
             assert!(d_hot < 0.9 * d_straight, "{d_hot} vs {d_straight}");
