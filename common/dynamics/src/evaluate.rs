@@ -33,6 +33,23 @@ pub fn evaluate(
     passes(ws, state)
 }
 
+/// [`evaluate`] on the baseline path (a multiply and an add, two roundings) whatever the
+/// CPU: the path a machine without AVX2 + FMA takes, selectable on one that has them so a
+/// test can check it there (`tests/kernel_paths.rs`). Not for production use: [`evaluate`]
+/// picks the faster path by itself.
+#[doc(hidden)]
+pub fn evaluate_baseline(
+    model: &Model,
+    ws: &mut Workspace,
+    state: JointState<'_>,
+) -> Result<(), KernelError> {
+    ws.check_model(model)?;
+    check_vector("q", state.q, ws.n)?;
+    check_vector("qd", state.qd, ws.n)?;
+    check_vector("qdd", state.qdd, ws.n)?;
+    passes_with::<Separate>(ws, state)
+}
+
 /// The passes, compiled twice: for the baseline x86-64 CPU and, chosen once at run time
 /// when the CPU has them, for AVX2 + FMA (VEX encoding and fused multiply-adds, see
 /// [`crate::arith`]). The passes are `#[inline(always)]` so each version contains them all.

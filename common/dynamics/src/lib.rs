@@ -37,7 +37,7 @@ pub mod wheel;
 pub mod workspace;
 
 pub use error::KernelError;
-pub use evaluate::{JointState, evaluate};
+pub use evaluate::{JointState, evaluate, evaluate_baseline};
 pub use svd::RANK_RELATIVE_TOLERANCE;
 pub use workspace::Workspace;
 

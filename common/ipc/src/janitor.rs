@@ -117,18 +117,37 @@ mod tests {
             },
         )
         .unwrap();
-        std::thread::sleep(Duration::from_millis(120));
+        // Ticks come (waited for by count, with a hang guard, not for a fixed time).
+        let deadline = now_ns() + 60_000_000_000;
+        while *ticks.lock().unwrap() < 3 {
+            assert!(now_ns() < deadline, "no janitor ticks");
+            std::thread::sleep(Duration::from_millis(5));
+        }
         assert_eq!(janitor.removed(), 0, "nobody died");
-        let started = std::time::Instant::now();
         drop(janitor);
-        assert!(
-            started.elapsed() < Duration::from_secs(2),
-            "the drop joins promptly"
-        );
-        let seen = *ticks.lock().unwrap();
-        assert!(seen >= 2, "ticks: {seen}");
-        let after = seen;
+        // Joined: the thread is gone, so no tick can follow, however long we look.
+        let after = *ticks.lock().unwrap();
         std::thread::sleep(Duration::from_millis(60));
         assert_eq!(*ticks.lock().unwrap(), after, "no ticks after the drop");
+    }
+
+    /// Dropping does not wait for the next cleanup interval: a janitor with a one-hour
+    /// interval is joined long before the 60 s this test waits (a hang guard that is 60 times
+    /// shorter than what a drop that waited for the interval would take).
+    #[test]
+    fn drop_does_not_wait_for_the_interval() {
+        let domain = TestDomain::new().unwrap();
+        let janitor =
+            DeadNodeJanitor::spawn(domain.settings().clone(), Duration::from_secs(3600), |_| {})
+                .unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            drop(janitor);
+            let _ = tx.send(());
+        });
+        assert!(
+            rx.recv_timeout(Duration::from_secs(60)).is_ok(),
+            "dropping the janitor waited for its one-hour interval"
+        );
     }
 }

@@ -215,13 +215,15 @@ fn a_new_node_cleans_up_dead_nodes_at_start_up() {
 /// child that touches iceoryx2's global config lookup from an empty directory prints it.
 #[test]
 fn the_config_warning_check_detects_the_warning() {
-    let user_config = std::path::Path::new("/etc/iceoryx2/iceoryx2.toml");
-    let home_config = std::env::var("HOME")
-        .map(|home| std::path::Path::new(&home).join(".config/iceoryx2/iceoryx2.toml"))
-        .unwrap_or_default();
-    if user_config.exists() || home_config.exists() {
-        return; // this machine has an iceoryx2 config; the lookup would succeed
-    }
+    // iceoryx2 looks in ./config/, $HOME/.config/iceoryx2/ and /etc/iceoryx2/: the child runs
+    // in an empty directory with an empty HOME; only the system-wide file cannot be hidden.
+    let system_config = std::path::Path::new("/etc/iceoryx2/iceoryx2.toml");
+    assert!(
+        !system_config.exists(),
+        "{} exists, so iceoryx2's missing-config warning cannot occur and this check cannot \
+         run: move the file away (e.g. `sudo mv {0} {0}.off`) while the tests run",
+        system_config.display()
+    );
     let domain = TestDomain::new().unwrap();
     let empty = domain.settings().root_path().join("empty-cwd");
     std::fs::create_dir_all(&empty).unwrap();
@@ -234,6 +236,7 @@ fn the_config_warning_check_detects_the_warning() {
             "--test-threads=1",
         ])
         .env(CHILD_ENV, "global-config")
+        .env("HOME", &empty)
         .current_dir(&empty)
         .output()
         .unwrap();

@@ -195,6 +195,13 @@ fn tracking_arm_on_a_free_spacecraft_conserves_momentum_and_energy() {
     assert!(tracking < 1e-3, "computed torque tracks: {tracking:e}");
 }
 
+/// The jets' wrench changes the momentum recomputed from the state (the naive reference, not
+/// the simulator's `momentum_drift`) by exactly its impulse: each step's jet command (force
+/// `F_b` through the spacecraft's centre of mass `c₀`, couple `τ_b`, body axes, held over the
+/// step) is `f = F_b`, `n = τ_b + c₀ × F_b` at the spacecraft origin, integrated here in
+/// inertial axes with the step's mid-point attitude and position. Tolerance 1e-6 of the
+/// summed impulse magnitude: the mid-point rule's error is O((ω Δt)²) ≈ 1e-10 per step here;
+/// a wrong lever arm, frame or sign is O(1).
 #[test]
 fn jets_change_momentum_by_their_impulse_and_energy_by_their_work() {
     let model = shipped_model("table2_three_link");
@@ -203,16 +210,64 @@ fn jets_change_momentum_by_their_impulse_and_energy_by_their_work() {
     let path = ProfiledPath::between(&[0.3, 0.8, -0.6], &[1.6, -0.6, 1.2], 2.0, Profile::HalfSine)
         .unwrap();
     let mut sim = Simulator::with_trajectory(model.clone(), &c, path.into()).unwrap();
+    let c0 = model.bodies()[0].inertia.com;
+    let pose = |s: &SimState| {
+        let [w, x, y, z] = s.attitude_wxyz;
+        (
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)),
+            Vector3::from(s.position_n_m),
+        )
+    };
+    let b0 = balance(&model, sim.state(), &[]);
+    let (mut impulse_p, mut impulse_l) = (Vector3::zeros(), Vector3::zeros());
+    let (mut p_scale, mut l_scale) = (0.0, 0.0);
+    let (mut worst_p, mut worst_l) = (0.0_f64, 0.0_f64);
+    let dt = sim.step_s();
+    while sim.time() < 2.5 - 1e-9 {
+        let (rot_a, r_a) = pose(sim.state());
+        sim.step().unwrap();
+        let (rot_b, r_b) = pose(sim.state());
+        let jets = *sim.last_jets();
+        let rot = rot_a.slerp(&rot_b, 0.5);
+        let r = 0.5 * (r_a + r_b);
+        let f_n = rot * jets.force_b;
+        let n_n = rot * (jets.torque_b + c0.cross(&jets.force_b)) + r.cross(&f_n);
+        impulse_p += f_n * dt;
+        impulse_l += n_n * dt;
+        p_scale += f_n.norm() * dt;
+        l_scale += n_n.norm() * dt;
+        let b = balance(&model, sim.state(), &[]);
+        worst_p = worst_p.max((b.p - b0.p - impulse_p).norm());
+        worst_l = worst_l.max((b.l - b0.l - impulse_l).norm());
+    }
     let (_, _, de) = run(
         &model,
-        &mut sim,
+        &mut Simulator::with_trajectory(
+            model.clone(),
+            &c,
+            ProfiledPath::between(&[0.3, 0.8, -0.6], &[1.6, -0.6, 1.2], 2.0, Profile::HalfSine)
+                .unwrap()
+                .into(),
+        )
+        .unwrap(),
         &c,
         2.5,
         |_| {},
         |s| s.work.external_j + s.work.joints_j,
     );
-    let drift = sim.metrics().momentum_drift();
-    println!("jets: momentum balance (impulse included) {drift:.3e}; energy {de:.3e}");
-    assert!(drift < 1e-9 && de < 1e-9, "{drift:e} {de:e}");
+    println!(
+        "jets: momentum − impulse, linear {worst_p:.3e} of {p_scale:.3e} N·s, angular \
+         {worst_l:.3e} of {l_scale:.3e} N·m·s; energy {de:.3e}"
+    );
+    assert!(p_scale > 1e-2 && l_scale > 1e-2, "the jets fired");
+    assert!(
+        worst_p <= 1e-6 * p_scale,
+        "linear: {worst_p:e} of {p_scale:e}"
+    );
+    assert!(
+        worst_l <= 1e-6 * l_scale,
+        "angular: {worst_l:e} of {l_scale:e}"
+    );
+    assert!(de < 1e-9, "{de:e}");
     assert!(sim.state().work.external_j.abs() > 1e-3);
 }

@@ -136,11 +136,10 @@ fn jets_hold_the_attitude_and_report_fuel() {
     );
     assert!(held < 0.02, "jets hold the attitude: {held:e} rad");
     assert!(held < free_error / 20.0);
+    // The fuel amounts and the position hold against numbers derived independently:
+    // `jet_fuel.rs`. Here only that both parts fired.
     assert!(fuel.rotational_kg > 0.0 && fuel.translational_kg > 0.0);
     assert!(jets.state().work.external_j != 0.0);
-    // Holding the position: the spacecraft centroid stays within millimetres.
-    let r = nalgebra::Vector3::from(jets.state().position_n_m).norm();
-    println!("jets mode: final spacecraft frame origin offset {r:.3e} m");
 
     let mut backup =
         Simulator::with_trajectory(model, &config(ControlMode::WheelsJets, true), maneuver())

@@ -111,10 +111,10 @@ pub fn send_signal(child: &Child, signal: i32) {
     assert_eq!(unsafe { libc::kill(pid, signal) }, 0);
 }
 
-/// Polls `condition` until it holds (at most 5 s).
+/// Polls `condition` until it holds (at most 30 s: a hang guard, not a speed check).
 pub fn eventually(mut condition: impl FnMut() -> bool) -> bool {
     let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(5) {
+    while start.elapsed() < Duration::from_secs(30) {
         if condition() {
             return true;
         }
