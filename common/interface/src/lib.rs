@@ -29,11 +29,11 @@ pub const REGENERATE: &str = "cargo run -p edm-cli -- interface --write .";
 /// Default topic namespace of the services' `--prefix`.
 pub const DEFAULT_NAMESPACE: &str = "default";
 
-/// `subscriber_max_borrowed_samples` every stream is created with (`edm_ipc::stream`
-/// passes it to iceoryx2's builder; `tests/live_qos.rs` reads it back from a live service).
-pub const STREAM_MAX_BORROWED_SAMPLES: usize = 2;
+/// `subscriber_max_borrowed_samples` every stream is created with: `edm_ipc::stream`'s
+/// builder value itself (`tests/live_qos.rs` reads it back from a live service).
+pub const STREAM_MAX_BORROWED_SAMPLES: usize = edm_ipc::SUBSCRIBER_MAX_BORROWED_SAMPLES;
 /// Safe overflow of every stream (as above).
-pub const STREAM_SAFE_OVERFLOW: bool = true;
+pub const STREAM_SAFE_OVERFLOW: bool = edm_ipc::SAFE_OVERFLOW;
 
 /// Committed outputs, relative to the repository root.
 pub const JSON_PATH: &str = "docs/interface.json";

@@ -5,6 +5,7 @@
 //! - [`node`]: nodes, dead-node cleanup, node listing; [`janitor`]: the cleanup as a
 //!   background thread;
 //! - [`stream`]: typed publish-subscribe streams with a wake-up event beside each;
+//!   [`compat`]: what an end needs of a stream another process created first;
 //! - [`rpc`]: typed request-response with wake-ups;
 //! - [`shutdown`]: SIGINT/SIGTERM handling for service loops;
 //! - [`waitset`]: WaitSet creation;
@@ -63,6 +64,7 @@
 //! [`shutdown_requested`].
 
 pub mod cleanup;
+pub mod compat;
 pub mod janitor;
 pub mod node;
 pub mod rpc;
@@ -78,6 +80,7 @@ pub type Ipc = iceoryx2::service::ipc::Service;
 pub use cleanup::{
     CleanupError, IpcFiles, list_ipc_files, release_domain_if_unused, remove_ipc_files,
 };
+pub use compat::{Incompatibility, StreamEnd};
 pub use janitor::{DeadNodeJanitor, JanitorEvent};
 pub use node::{
     DeadNodeCleanup, IpcNode, NodeError, NodeInfo, NodeListError, NodeLiveness, cleanup_dead_nodes,
@@ -92,8 +95,8 @@ pub use shutdown::{
     shutdown_waker,
 };
 pub use stream::{
-    PublishError, Published, StreamCreateError, StreamPublisher, StreamReceiveError,
-    StreamSettings, StreamSubscriber, Wakeups,
+    PublishError, Published, SAFE_OVERFLOW, SUBSCRIBER_MAX_BORROWED_SAMPLES, StreamCreateError,
+    StreamPublisher, StreamReceiveError, StreamSettings, StreamSubscriber, Wakeups,
 };
 pub use waitset::new_waitset;
 

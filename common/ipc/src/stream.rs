@@ -12,7 +12,9 @@
 //! # Start order
 //! Both ends `open_or_create` both services with the same [`StreamSettings`], so publishers
 //! and subscribers may start in any order. A service created with larger limits is accepted
-//! by an opener asking for smaller ones; smaller limits than requested are an error.
+//! by an opener asking for smaller ones. A service that another process (a client in another
+//! language) created with other numbers is opened as it is when it serves the end's needs
+//! (see [`crate::compat`]); otherwise the error names the one setting that does not.
 //!
 //! # Real-time use (measured in `benches/ipc_calls.rs`, numbers in the notes)
 //! - The receive side (`take_*`, `poll_*`, `drain_wakeups`) does not allocate, lock or
@@ -36,16 +38,23 @@ use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::{LoanError, ReceiveError, SendError};
 use iceoryx2::prelude::{
-    EventId, FileDescriptor, FileDescriptorBased, PlacementDefault, PortFactory, ServiceName,
+    EventId, FileDescriptor, FileDescriptorBased, PlacementDefault, PortFactory,
     SynchronousMultiplexing, WaitSet, WaitSetGuard, ZeroCopySend,
 };
 use iceoryx2::service::builder::event::EventOpenOrCreateError;
 use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateError;
-use iceoryx2::service::port_factory::{event, publish_subscribe};
 use iceoryx2::waitset::WaitSetAttachmentError;
 
 use crate::Ipc;
+use crate::compat::{Incompatibility, Services, StreamEnd};
 use crate::node::IpcNode;
+
+/// `subscriber_max_borrowed_samples` every stream is created with, and the least an existing
+/// stream must offer a subscriber: `take_latest` holds the newest sample and the one before it.
+pub const SUBSCRIBER_MAX_BORROWED_SAMPLES: usize = 2;
+/// `enable_safe_overflow` of every stream, required of an existing one: latest value wins, a
+/// full subscriber queue drops its oldest sample and a publisher never blocks.
+pub const SAFE_OVERFLOW: bool = true;
 
 /// Event ids used on a stream's event service.
 pub mod event_ids {
@@ -178,6 +187,15 @@ pub enum StreamCreateError {
         /// iceoryx2's reason.
         source: ListenerCreateError,
     },
+    /// The stream exists (created by another process) with a setting this end cannot work
+    /// with; the message names the setting, its value and the need.
+    #[error("stream {name:?}: {what}")]
+    Incompatible {
+        /// The stream.
+        name: String,
+        /// The setting.
+        what: Incompatibility,
+    },
 }
 
 /// Why a publish failed.
@@ -257,72 +275,6 @@ impl Wakeups {
     }
 }
 
-struct Services<T: Debug + ZeroCopySend + 'static> {
-    name: ServiceName,
-    pubsub: publish_subscribe::PortFactory<Ipc, T, ()>,
-    event: event::PortFactory<Ipc>,
-}
-
-impl<T: Debug + ZeroCopySend + 'static> Debug for Services<T> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.debug_struct("Services")
-            .field("name", &self.name.as_str())
-            .finish_non_exhaustive()
-    }
-}
-
-impl<T: Debug + ZeroCopySend + 'static> Services<T> {
-    fn open_or_create(
-        node: &IpcNode,
-        name: &str,
-        settings: &StreamSettings,
-    ) -> Result<Self, StreamCreateError> {
-        let service_name = ServiceName::new(name).map_err(|_| StreamCreateError::InvalidName {
-            name: name.to_owned(),
-        })?;
-        let pubsub = node
-            .node()
-            .service_builder(&service_name)
-            .publish_subscribe::<T>()
-            .enable_safe_overflow(true)
-            .subscriber_max_buffer_size(settings.buffer)
-            .history_size(settings.history)
-            .subscriber_max_borrowed_samples(2)
-            .max_publishers(settings.max_publishers)
-            .max_subscribers(settings.max_subscribers)
-            .max_nodes(settings.max_nodes)
-            .open_or_create()
-            .map_err(|source| StreamCreateError::PubSub {
-                name: name.to_owned(),
-                source,
-            })?;
-        let mut event = node
-            .node()
-            .service_builder(&service_name)
-            .event()
-            .max_notifiers(settings.max_publishers)
-            .max_listeners(settings.max_subscribers)
-            .max_nodes(settings.max_nodes)
-            .notifier_created_event(event_ids::PUBLISHER_CREATED)
-            .notifier_dropped_event(event_ids::PUBLISHER_DROPPED)
-            .notifier_dead_event(event_ids::PUBLISHER_DEAD);
-        if let Some(deadline) = settings.deadline {
-            event = event.deadline(deadline);
-        }
-        let event = event
-            .open_or_create()
-            .map_err(|source| StreamCreateError::Event {
-                name: name.to_owned(),
-                source,
-            })?;
-        Ok(Self {
-            name: service_name,
-            pubsub,
-            event,
-        })
-    }
-}
-
 /// The producing end of a stream of `T` (`#[repr(C)]`, `ZeroCopySend`, explicit
 /// `#[type_name("…")]`).
 #[derive(Debug)]
@@ -341,7 +293,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
         name: &str,
         settings: &StreamSettings,
     ) -> Result<Self, StreamCreateError> {
-        let services = Services::<T>::open_or_create(node, name, settings)?;
+        let services = Services::<T>::open_or_create(node, name, settings, StreamEnd::Publisher)?;
         let publisher = services
             .pubsub
             .publisher_builder()
@@ -370,6 +322,12 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     /// The stream name.
     pub fn name(&self) -> &str {
         self.services.name.as_str()
+    }
+
+    /// The settings the stream's services really have: [`StreamSettings`] as requested, or
+    /// those of a service another process created first (see [`crate::compat`]).
+    pub fn service_settings(&self) -> StreamSettings {
+        self.services.settings()
     }
 
     /// Moves `value` into a loaned shared-memory sample, sends it and wakes the consumers.
@@ -462,7 +420,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
         name: &str,
         settings: &StreamSettings,
     ) -> Result<Self, StreamCreateError> {
-        let services = Services::<T>::open_or_create(node, name, settings)?;
+        let services = Services::<T>::open_or_create(node, name, settings, StreamEnd::Subscriber)?;
         // Listener first: a publisher that appears in between wakes it.
         let listener = services
             .event
@@ -475,7 +433,11 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
         let subscriber = services
             .pubsub
             .subscriber_builder()
-            .buffer_size(settings.buffer)
+            .buffer_size(
+                settings
+                    .buffer
+                    .min(services.pubsub.static_config().subscriber_max_buffer_size()),
+            )
             .create()
             .map_err(|source| StreamCreateError::Subscriber {
                 name: name.to_owned(),
@@ -492,6 +454,12 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
     /// The stream name.
     pub fn name(&self) -> &str {
         self.services.name.as_str()
+    }
+
+    /// The settings the stream's services really have (see
+    /// [`StreamPublisher::service_settings`]).
+    pub fn service_settings(&self) -> StreamSettings {
+        self.services.settings()
     }
 
     /// The listener that wakes this subscriber.
