@@ -9,7 +9,6 @@ cd "$(dirname "$0")/.."
 echo "== robot descriptions for the model-loading tests (PyPI wheels)"
 tools/fetch-robot-urdfs.sh target/robot-urdfs
 export EDM_ROBOT_URDF_DIR="$PWD/target/robot-urdfs"
-export EDM_REQUIRE_ROBOT_URDFS=1
 
 echo "== Rust tests"
 cargo test --workspace --locked

@@ -51,6 +51,7 @@ pub fn binary(name: &str) -> PathBuf {
 pub struct Process {
     pub name: String,
     child: Option<Child>,
+    stdout_path: PathBuf,
     stderr_path: PathBuf,
 }
 
@@ -90,6 +91,11 @@ impl Process {
         self.child
             .as_mut()
             .is_some_and(|c| c.try_wait().unwrap().is_none())
+    }
+
+    /// What it wrote to stdout so far.
+    pub fn stdout(&self) -> String {
+        std::fs::read_to_string(&self.stdout_path).unwrap_or_default()
     }
 
     /// What it wrote to stderr so far.
@@ -142,16 +148,18 @@ impl Pipeline {
         IpcNode::create(name, self.settings()).unwrap()
     }
 
-    /// Starts a workspace binary in this domain with `args` (stdout discarded, stderr kept
-    /// for failure messages). Returns its index for [`Pipeline::process`].
+    /// Starts a workspace binary in this domain with `args` (stdout and stderr kept in files
+    /// of the domain, for [`Process::stdout`] and failure messages). Returns its index for
+    /// [`Pipeline::process`].
     pub fn spawn(&mut self, bin: &str, args: &[&str]) -> usize {
         let path = binary(bin);
         let n = self.processes.len();
+        let stdout_path = self.log_dir.join(format!("{n}-{bin}.stdout"));
         let stderr_path = self.log_dir.join(format!("{n}-{bin}.stderr"));
         let mut cmd = Command::new(&path);
         cmd.args(args)
             .stdin(Stdio::null())
-            .stdout(Stdio::null())
+            .stdout(std::fs::File::create(&stdout_path).unwrap())
             .stderr(std::fs::File::create(&stderr_path).unwrap())
             .env("RUST_LOG", "info");
         for (k, v) in self.domain.env() {
@@ -163,6 +171,7 @@ impl Pipeline {
         self.processes.push(Process {
             name: bin.to_owned(),
             child: Some(child),
+            stdout_path,
             stderr_path,
         });
         n

@@ -10,7 +10,15 @@ fn the_demo_runs_the_pipeline_and_the_wheels_hold_the_attitude() {
     // The demo starts these two next to `edm`.
     binary("edm-disturbance");
     binary("edm-sim");
-    let out = Command::new(binary("edm")).arg("demo").output().unwrap();
+    let child = Command::new(binary("edm"))
+        .arg("demo")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The demo's private domain is named after its process id (`edmdemo<pid>_`).
+    let domain_prefix = format!("edmdemo{}_", child.id());
+    let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "edm demo failed:\n{stdout}\n{stderr}");
@@ -39,4 +47,11 @@ fn the_demo_runs_the_pipeline_and_the_wheels_hold_the_attitude() {
         stdout.contains("shared-memory files left after shutdown: 0"),
         "{stdout}"
     );
+    // Checked here too, not only by the demo's own count: nothing of its domain in /dev/shm.
+    let left: Vec<String> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with(&domain_prefix))
+        .collect();
+    assert!(left.is_empty(), "the demo left {left:?}");
 }

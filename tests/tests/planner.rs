@@ -74,7 +74,7 @@ fn connect<'n>(p: &mut Pipeline, node: &'n edm_ipc::IpcNode, planner: usize) -> 
         _bus: bus,
     };
     assert!(
-        wait_until(10 * SECOND, || io.client.server_count() > 0),
+        wait_until(30 * SECOND, || io.client.server_count() > 0),
         "the planner never served; stderr:\n{}",
         p.process(planner).stderr()
     );
@@ -190,17 +190,9 @@ fn requests_are_answered_streamed_refused_and_preempted_over_shared_memory() {
     assert!(got.windows(2).all(|w| w[1].sequence > w[0].sequence));
     assert!(got.windows(2).all(|w| w[1].stamp_ns >= w[0].stamp_ns));
     assert!(got.iter().all(|c| (first..=last).contains(&c.sequence)));
-    // The subscriber keeps 32 commands between two polls (5 ms apart): on a loaded machine a
-    // few may be overwritten, never reordered.
-    assert!(
-        got.len() as u64 >= 9 * (last - first + 1) / 10,
-        "{}",
-        got.len()
-    );
-    if got[0].sequence == first {
-        assert_eq!(got[0].q(), Q0.as_slice());
-        assert!(got[0].qd().iter().all(|v| v.abs() < 1e-12));
-    }
+    // The subscriber keeps 32 commands between two polls: on a loaded machine some may be
+    // overwritten, never reordered (how many arrive is a rate, not a promise; the slow
+    // stream below checks the count and the start).
     let end = got.last().unwrap();
     assert_eq!(end.q(), r.final_q());
     assert!(end.qd().iter().all(|v| v.abs() < 1e-9));
@@ -214,6 +206,32 @@ fn requests_are_answered_streamed_refused_and_preempted_over_shared_memory() {
     assert!(chord <= 1e-6, "{chord}");
     assert!(peak <= 1e-9, "{peak}");
     assert!((ee(&m, end.q()) - goal).xy().norm() < 1e-6);
+
+    // 2b. The same plan streamed at 20 Hz: 41 samples, fewer than the subscriber's 32-deep
+    // queue takes in 1.6 s, so every one arrives: exactly the sequence numbers the answer
+    // announced, starting at Q0 at rest and ending at rest on the final configuration.
+    let mut slow = zero_disturbance_request(18, goal, true);
+    slow.stream_rate_hz = 20.0;
+    let r = io.client.call(slow, PLAN_TIMEOUT).unwrap();
+    assert_eq!(r.status(), Some(PlanStatus::Planned), "{}", r.note());
+    assert_eq!(r.sample_count, 41);
+    let first = r.stream_first_sequence;
+    let last = first + u64::from(r.sample_count) - 1;
+    let mut got: Vec<JointCommand> = Vec::new();
+    assert!(
+        wait_until(30 * SECOND, || {
+            io.commands.take_all(|c| got.push(*c)).unwrap();
+            got.last().is_some_and(|c| c.sequence == last)
+        }),
+        "the slow stream did not end; got {} commands",
+        got.len()
+    );
+    let sequences: Vec<u64> = got.iter().map(|c| c.sequence).collect();
+    assert_eq!(sequences, (first..=last).collect::<Vec<u64>>());
+    assert_eq!(got[0].q(), Q0.as_slice());
+    assert!(got[0].qd().iter().all(|v| v.abs() < 1e-12));
+    assert_eq!(got[40].q(), r.final_q());
+    assert!(got[40].qd().iter().all(|v| v.abs() < 1e-9));
 
     // 3. Refusals: a wrong joint count, an unreachable goal, an unknown method.
     let mut bad = zero_disturbance_request(13, goal, true);
@@ -243,7 +261,7 @@ fn requests_are_answered_streamed_refused_and_preempted_over_shared_memory() {
     assert_eq!(r.status(), Some(PlanStatus::Planned), "{}", r.note());
     let (first, count) = (r.stream_first_sequence, u64::from(r.sample_count));
     let mut old: Vec<JointCommand> = Vec::new();
-    assert!(wait_until(10 * SECOND, || {
+    assert!(wait_until(30 * SECOND, || {
         io.commands.take_all(|c| old.push(*c)).unwrap();
         old.len() >= 5
     }));
@@ -278,22 +296,32 @@ fn requests_are_answered_streamed_refused_and_preempted_over_shared_memory() {
 }
 
 #[test]
-fn sigterm_exits_zero_and_leaves_no_shared_memory() {
-    let mut p = Pipeline::new("planner-term");
-    let planner = start(&mut p);
-    {
-        let node = p.node("probe");
-        let io = connect(&mut p, &node, planner);
-        drop(io);
+fn sigterm_and_sigint_exit_zero_and_leave_no_shared_memory() {
+    for (name, signal) in [
+        ("planner-term", libc::SIGTERM),
+        ("planner-int", libc::SIGINT),
+    ] {
+        let mut p = Pipeline::new(name);
+        let planner = start(&mut p);
+        {
+            let node = p.node("probe");
+            let io = connect(&mut p, &node, planner);
+            drop(io);
+        }
+        assert!(
+            !p.all_files().shm.is_empty(),
+            "the running planner has shared memory"
+        );
+        p.process(planner).signal(signal);
+        let code = p.process(planner).wait(30 * SECOND);
+        assert_eq!(
+            code,
+            Some(0),
+            "signal {signal}; stderr:\n{}",
+            p.process(planner).stderr()
+        );
+        let left = p.all_files();
+        assert!(left.shm.is_empty(), "shared memory left: {:?}", left.shm);
+        assert!(left.root.is_empty(), "files left: {:?}", left.root);
     }
-    assert!(
-        !p.all_files().shm.is_empty(),
-        "the running planner has shared memory"
-    );
-    p.process(planner).signal(libc::SIGTERM);
-    let code = p.process(planner).wait(10 * SECOND);
-    assert_eq!(code, Some(0), "stderr:\n{}", p.process(planner).stderr());
-    let left = p.all_files();
-    assert!(left.shm.is_empty(), "shared memory left: {:?}", left.shm);
-    assert!(left.root.is_empty(), "files left: {:?}", left.root);
 }

@@ -144,7 +144,7 @@ fn talk(
 
     // A good command both take (the simulator places its arm and steps once).
     commands.publish(rest(1)).unwrap();
-    assert!(wait_until(5 * SECOND, || {
+    assert!(wait_until(30 * SECOND, || {
         poll(&mut last_health, &mut last_state);
         last_health.is_some_and(|h| h.commands_accepted == 1)
             && last_state.is_some_and(|s| s.step == 1)
@@ -156,7 +156,7 @@ fn talk(
         commands.publish(*cmd).unwrap();
         for source in [Source::Disturbance, Source::Simulator] {
             assert!(
-                wait_until(5 * SECOND, || {
+                wait_until(30 * SECOND, || {
                     collect(&events, &mut seen);
                     rejected(&seen, source, *reason, cmd.sequence)
                 }),
@@ -174,13 +174,13 @@ fn talk(
     jump[2] += 0.1;
     let jump = command(8, jump, [0.0; 3], [0.0; 3]);
     commands.publish(jump).unwrap();
-    assert!(wait_until(5 * SECOND, || {
+    assert!(wait_until(30 * SECOND, || {
         collect(&events, &mut seen);
         rejected(&seen, Source::Simulator, CommandRejection::Discontinuous, 8)
     }));
     // And a good one both take again.
     commands.publish(rest(9)).unwrap();
-    assert!(wait_until(5 * SECOND, || {
+    assert!(wait_until(30 * SECOND, || {
         poll(&mut last_health, &mut last_state);
         last_health.is_some_and(|h| h.commands_accepted == 3)
             && last_state.is_some_and(|s| s.step == 2)
@@ -235,7 +235,7 @@ fn the_service_and_the_simulator_reject_the_same_commands_for_the_same_reasons()
     let (service_counts, bad) = talk(&mut p, service, sim);
     for index in [sim, service] {
         p.process(index).signal(libc::SIGTERM);
-        let code = p.process(index).wait(10 * SECOND);
+        let code = p.process(index).wait(30 * SECOND);
         let name = p.process(index).name.clone();
         assert_eq!(code, Some(0), "{name}:\n{}", p.process(index).stderr());
     }

@@ -61,8 +61,9 @@ fn the_pipeline_holds_the_attitude_with_the_service_feedforward_where_free_float
         "sampled: angular drift {:e}",
         sampled.angular_drift
     );
-    // Internal torques only: total momentum is conserved to the simulator's level (≤ 1e-9
-    // of the arm's momentum) when the prescribed arm does not snap.
+    // Internal torques only: total momentum, recomputed from each published state, is
+    // conserved to the simulator's level (≤ 1e-9 of the arm's momentum) when the prescribed
+    // arm does not snap.
     for (what, r) in [("wheels", &held), ("free", &free)] {
         assert!(
             r.angular_drift <= 1e-9 * r.angular_scale,
@@ -75,6 +76,16 @@ fn the_pipeline_holds_the_attitude_with_the_service_feedforward_where_free_float
             "{what}: linear momentum drift {:e} of {:e}",
             r.linear_drift,
             r.linear_scale
+        );
+    }
+    // The momenta the simulator publishes are the ones its published state implies (the
+    // naive reference recomputes them; 1e-9 of the arm's momentum is far above the round-off
+    // of either sum and far below any wrong term).
+    for (what, r) in [("wheels", &held), ("free", &free), ("sampled", &sampled)] {
+        assert!(
+            r.published_momentum_error <= 1e-9 * (r.angular_scale + r.linear_scale),
+            "{what}: published momentum off the recomputed one by {:e}",
+            r.published_momentum_error
         );
     }
     // Sampled commands: each snap of the joint rates is an unbalanced impulse (see
@@ -103,9 +114,9 @@ fn bad_joint_commands_are_rejected_counted_and_reported_without_a_step() {
         "no initial state; stderr:\n{}",
         p.process(sim).stderr()
     );
-    assert!(wait_until(5 * SECOND, || io.commands.subscriber_count() >= 1));
+    assert!(wait_until(30 * SECOND, || io.commands.subscriber_count() >= 1));
     io.commands.publish(rest(1, FROM)).unwrap();
-    assert_eq!(wait_state(&io.states, 1, 5 * SECOND).unwrap().step, 1);
+    assert_eq!(wait_state(&io.states, 1, 30 * SECOND).unwrap().step, 1);
 
     let mut nan = rest(2, FROM);
     nan.qd[1] = f64::NAN;
@@ -137,7 +148,7 @@ fn bad_joint_commands_are_rejected_counted_and_reported_without_a_step() {
     // None of them stepped; the next good command does.
     assert!(wait_state(&io.states, 2, Duration::from_millis(100)).is_none());
     io.commands.publish(rest(5, FROM)).unwrap();
-    let s = wait_state(&io.states, 2, 5 * SECOND).unwrap();
+    let s = wait_state(&io.states, 2, 30 * SECOND).unwrap();
     assert_eq!((s.step, s.q()), (2, &FROM[..]));
 
     drop(io);

@@ -156,10 +156,15 @@ pub(crate) fn run(args: DemoArgs) -> anyhow::Result<()> {
     );
     // Every process of the domain has stopped: nothing of it may remain in /dev/shm.
     let _ = edm_ipc::release_domain_if_unused(&settings);
-    let leftovers = settings.list_files().map(|f| f.shm.len()).unwrap_or(0);
+    // A listing that fails is an error, not "0 left".
+    let listed = settings.list_files();
     let _ = settings.remove_files();
     let _ = std::fs::remove_dir_all(&root);
     let run = outcome?;
+    let leftovers = listed
+        .context("listing the demo domain's shared-memory files after shutdown")?
+        .shm
+        .len();
 
     println!();
     println!(

@@ -152,9 +152,49 @@ pub fn collect<T: edm_bus::Message>(sub: &StreamSubscriber<T>, into: &mut Vec<T>
 
 pub fn sigterm_and_expect_zero(p: &mut Pipeline, index: usize) {
     p.process(index).signal(libc::SIGTERM);
-    let code = p.process(index).wait(10 * SECOND);
+    let code = p.process(index).wait(30 * SECOND);
     let stderr = p.process(index).stderr();
     assert_eq!(code, Some(0), "{} stderr:\n{stderr}", p.process(index).name);
+}
+
+/// Rotor axes (body) and inertias (kg·m²) of the built-in `pyramid4` cluster, written out
+/// here from `configs/wheels/pyramid4.toml` (four wheels tilted 54.7° from body z, at 90° in
+/// azimuth, 0.05 kg·m² each), not read through the code under test.
+pub fn pyramid4_rotors() -> Vec<(Vector3<f64>, f64)> {
+    let (s, c) = ((2.0f64 / 3.0).sqrt(), (1.0f64 / 3.0).sqrt());
+    [[s, 0.0, c], [0.0, s, c], [-s, 0.0, c], [0.0, -s, c]]
+        .iter()
+        .map(|a| (Vector3::from(*a), 0.05))
+        .collect()
+}
+
+/// Total linear momentum (N·s, inertial) and angular momentum about the inertial origin
+/// (N·m·s, inertial, rotors included) recomputed from a published state by the testkit's
+/// naive body-by-body reference plus the rotors' `Σ J_k Ω_k g_k` — independent of the
+/// simulator's own momentum bookkeeping.
+pub fn momentum_of_state(
+    model: &edm_model::Model,
+    s: &SimState,
+    rotors: &[(Vector3<f64>, f64)],
+) -> (Vector3<f64>, Vector3<f64>) {
+    let n = s.dof as usize;
+    let w = Vector3::from(s.omega_b_rad_s);
+    let motions = edm_testkit::reference::body_motions(
+        model,
+        &s.q[..n],
+        &Vector3::from(s.velocity_b_m_s),
+        &w,
+        &s.qd[..n],
+    );
+    let (p_b, mut l_b, _) = edm_testkit::reference::momentum(&motions);
+    assert_eq!(s.wheel_count as usize, rotors.len(), "rotors of the run");
+    for (k, (g, j)) in rotors.iter().enumerate() {
+        l_b += g * (j * s.wheel_speed_rad_s[k]);
+    }
+    let [qw, qx, qy, qz] = s.attitude_wxyz;
+    let rot = UnitQuaternion::from_quaternion(Quaternion::new(qw, qx, qy, qz));
+    let p = rot * p_b;
+    (p, rot * l_b + Vector3::from(s.position_n_m).cross(&p))
 }
 
 /// What one lockstep run of the maneuver measured.
@@ -162,12 +202,15 @@ pub fn sigterm_and_expect_zero(p: &mut Pipeline, index: usize) {
 pub struct Run {
     pub max_attitude_error_rad: f64,
     pub final_attitude_error_rad: f64,
-    /// Largest `|L(t) − L(0)|`, `|P(t) − P(0)|` over the run (N·m·s, N·s).
+    /// Largest `|L(t) − L(0)|`, `|P(t) − P(0)|` over the run (N·m·s, N·s), recomputed from
+    /// each published state ([`momentum_of_state`]).
     pub angular_drift: f64,
     pub linear_drift: f64,
     /// Largest `|B q̇|` (angular, linear rows): the arm's momentum, spacecraft held.
     pub angular_scale: f64,
     pub linear_scale: f64,
+    /// Largest difference between the published momenta and the recomputed ones.
+    pub published_momentum_error: f64,
     pub peak_wheel_momentum: f64,
     pub final_wheel_momentum: f64,
     pub wall_s: f64,
@@ -221,12 +264,11 @@ pub fn lockstep_run(name: &str, stream: Stream, service: bool, sim_args: &[&str]
         );
     }
     let subscribers = 1 + usize::from(service);
-    assert!(wait_until(10 * SECOND, || commands.subscriber_count() >= subscribers));
+    assert!(wait_until(30 * SECOND, || commands.subscriber_count() >= subscribers));
 
     let model = edm_model::builtin::resolve(MODEL).unwrap().model;
     let mut ws = Workspace::new(&model);
     let start = Instant::now();
-    let mut first: Option<SimState> = None;
     let mut run = Run {
         max_attitude_error_rad: 0.0,
         final_attitude_error_rad: 0.0,
@@ -234,6 +276,7 @@ pub fn lockstep_run(name: &str, stream: Stream, service: bool, sim_args: &[&str]
         linear_drift: 0.0,
         angular_scale: 0.0,
         linear_scale: 0.0,
+        published_momentum_error: 0.0,
         peak_wheel_momentum: 0.0,
         final_wheel_momentum: 0.0,
         wall_s: 0.0,
@@ -241,11 +284,17 @@ pub fn lockstep_run(name: &str, stream: Stream, service: bool, sim_args: &[&str]
         events: Vec::new(),
     };
     let mut commander = Commander::new(stream);
+    let rotors = if sim_args.contains(&"pyramid4") {
+        pyramid4_rotors()
+    } else {
+        Vec::new()
+    };
+    let mut momentum0 = None;
     for k in 1..=STEPS {
         let (q, qd, qdd) = commander.command(k - 1);
         let cmd = JointCommand::new(k, edm_os::now_ns(), &q, &qd, &qdd).unwrap();
         commands.publish(cmd).unwrap();
-        let Some(s) = wait_state(&states, k, 10 * SECOND) else {
+        let Some(s) = wait_state(&states, k, 30 * SECOND) else {
             collect(&events, &mut run.events);
             panic!(
                 "no state for command {k}; events {:?}\nsim stderr:\n{}",
@@ -261,14 +310,17 @@ pub fn lockstep_run(name: &str, stream: Stream, service: bool, sim_args: &[&str]
         );
         assert!((s.sim_time_s - k as f64 * DT).abs() < 1e-9);
         assert_eq!(s.lag_ns, 0);
-        let s0 = *first.get_or_insert(s);
         let err = attitude_error(&s);
         run.max_attitude_error_rad = run.max_attitude_error_rad.max(err);
         run.final_attitude_error_rad = err;
-        let l = Vector3::from(s.angular_momentum_n) - Vector3::from(s0.angular_momentum_n);
-        let pl = Vector3::from(s.linear_momentum_n) - Vector3::from(s0.linear_momentum_n);
-        run.angular_drift = run.angular_drift.max(l.norm());
-        run.linear_drift = run.linear_drift.max(pl.norm());
+        let (p_now, l_now) = momentum_of_state(&model, &s, &rotors);
+        let (p0, l0) = *momentum0.get_or_insert((p_now, l_now));
+        run.angular_drift = run.angular_drift.max((l_now - l0).norm());
+        run.linear_drift = run.linear_drift.max((p_now - p0).norm());
+        run.published_momentum_error = run
+            .published_momentum_error
+            .max((Vector3::from(s.angular_momentum_n) - l_now).norm())
+            .max((Vector3::from(s.linear_momentum_n) - p_now).norm());
         evaluate(
             &model,
             &mut ws,
@@ -377,7 +429,7 @@ pub fn wait_event(
     detail: u8,
     sequence: Option<u64>,
 ) -> bool {
-    wait_until(5 * SECOND, || {
+    wait_until(30 * SECOND, || {
         collect(events, seen);
         seen.iter().any(|e| {
             e.code == code.code() && e.detail == detail && sequence.is_none_or(|s| e.sequence == s)
