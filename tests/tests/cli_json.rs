@@ -185,6 +185,12 @@ fn offline_commands_print_the_documented_keys_and_the_map_files_hold_the_kernels
         "map-2",
         &read_json(&two.join("map.json")),
     );
+    map_checks::check_map2(
+        &two,
+        "table1_two_link",
+        21,
+        &read_json(&two.join("map.json")),
+    );
     run(&[
         "map",
         "--model",
@@ -202,6 +208,12 @@ fn offline_commands_print_the_documented_keys_and_the_map_files_hold_the_kernels
         &schema,
         &mut used,
         "map-3",
+        &read_json(&three.join("map.json")),
+    );
+    map_checks::check_map3(
+        &three,
+        "table2_three_link",
+        7,
         &read_json(&three.join("map.json")),
     );
     std::fs::remove_dir_all(&tmp).unwrap();

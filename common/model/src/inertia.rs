@@ -241,23 +241,59 @@ mod tests {
         assert!((ab.inertia_com - expected).norm() < 1e-14);
     }
 
+    /// Point masses `(m, r)`: inertia about `p` summed point by point,
+    /// `Σ m (|r − p|² 1 − (r − p)(r − p)ᵀ)` — the definition, no parallel-axis theorem.
+    fn points_about(points: &[(f64, Vector3<f64>)], p: &Vector3<f64>) -> Matrix3<f64> {
+        points.iter().fold(Matrix3::zeros(), |acc, (m, r)| {
+            let d = r - p;
+            acc + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * *m
+        })
+    }
+
+    /// The same points as a `RigidInertia` (mass, centre of mass, inertia about it).
+    fn cloud(points: &[(f64, Vector3<f64>)]) -> RigidInertia {
+        let mass: f64 = points.iter().map(|(m, _)| m).sum();
+        let com = points.iter().map(|(m, r)| r * *m).sum::<Vector3<f64>>() / mass;
+        RigidInertia {
+            mass,
+            com,
+            inertia_com: points_about(points, &com),
+        }
+    }
+
+    /// Moving a body (`transformed`) and taking its inertia about a point (`inertia_about`,
+    /// the parallel-axis theorem) agree with the point-by-point definition applied to the
+    /// moved points; `combined` with the union of two point sets. Tolerance: round-off.
     #[test]
-    fn transforming_commutes_with_the_inertia_about_a_point() {
-        let r = rod(3.0, 2.0);
+    fn transforming_and_combining_match_the_point_by_point_definition() {
+        let a = [
+            (1.5, Vector3::new(0.3, -0.2, 0.1)),
+            (0.7, Vector3::new(-0.4, 0.5, 0.9)),
+            (2.0, Vector3::new(0.1, 0.8, -0.6)),
+            (0.4, Vector3::new(1.2, 0.0, 0.3)),
+        ];
+        let b = [
+            (0.9, Vector3::new(-1.0, -0.3, 0.2)),
+            (1.1, Vector3::new(0.6, 0.6, 0.6)),
+        ];
         let iso = Isometry3::from_parts(
             Translation3::new(0.5, -0.2, 1.0),
             UnitQuaternion::from_euler_angles(0.3, 0.2, -0.9),
         );
-        let t = r.transformed(&iso);
-        let rot = iso.rotation.to_rotation_matrix();
-        // A point given in P, and the same point in C.
-        let p_in_p = Vector3::new(-0.7, 0.4, 2.2);
-        let p_in_c = iso
-            .inverse_transform_point(&nalgebra::Point3::from(p_in_p))
-            .coords;
-        let expected = rot.matrix() * r.inertia_about(&p_in_c) * rot.matrix().transpose();
-        assert!((t.inertia_about(&p_in_p) - expected).norm() < 1e-12);
-        assert!((t.com - (iso * nalgebra::Point3::from(r.com)).coords).norm() < 1e-15);
+        let moved: Vec<(f64, Vector3<f64>)> = a
+            .iter()
+            .map(|(m, r)| (*m, (iso * nalgebra::Point3::from(*r)).coords))
+            .collect();
+        let p = Vector3::new(-0.7, 0.4, 2.2);
+        let t = cloud(&a).transformed(&iso);
+        assert!((t.inertia_about(&p) - points_about(&moved, &p)).norm() < 1e-12);
+        assert!((t.com - cloud(&moved).com).norm() < 1e-14);
+        let union: Vec<(f64, Vector3<f64>)> = a.iter().chain(&b).copied().collect();
+        let ab = cloud(&a).combined(&cloud(&b));
+        let reference = cloud(&union);
+        assert!((ab.mass - reference.mass).abs() < 1e-14);
+        assert!((ab.com - reference.com).norm() < 1e-14);
+        assert!((ab.inertia_com - reference.inertia_com).norm() < 1e-12);
     }
 
     #[test]

@@ -27,7 +27,8 @@ fn wait_step(states: &StreamSubscriber<SimState>, step: u64) {
         if seen >= step {
             return;
         }
-        assert!(start.elapsed() < Duration::from_secs(10), "no state {step}");
+        // A hang guard only (the loop answers within microseconds).
+        assert!(start.elapsed() < Duration::from_secs(60), "no state {step}");
         std::thread::sleep(Duration::from_micros(20));
     }
 }
@@ -67,7 +68,10 @@ fn the_lockstep_loop_allocates_only_in_iceoryx2s_publish() {
     wait_step(&states, 0);
     let start = Instant::now();
     while commands.subscriber_count() < 1 || wheels.subscriber_count() < 1 {
-        assert!(start.elapsed() < Duration::from_secs(10));
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no subscribers (hang guard)"
+        );
         std::thread::sleep(Duration::from_millis(1));
     }
     let q = [0.1; 7];

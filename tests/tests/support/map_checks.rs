@@ -4,8 +4,7 @@
 
 use std::path::Path;
 
-use edm_dynamics::Workspace;
-use edm_dynamics::disturbance::disturbance_matrix;
+use edm_dynamics::{JointState, Workspace, evaluate};
 use serde_json::Value;
 
 fn model(name: &str) -> edm_model::Model {
@@ -42,6 +41,21 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
     (header, rows)
+}
+
+/// The kernel at rest at `q` (Z2, its singular values), recomputed here.
+fn disturbance_matrix(m: &edm_model::Model, ws: &mut Workspace, q: &[f64]) -> Result<(), ()> {
+    let zero = vec![0.0; q.len()];
+    evaluate(
+        m,
+        ws,
+        JointState {
+            q,
+            qd: &zero,
+            qdd: &zero,
+        },
+    )
+    .map_err(|_| ())
 }
 
 /// σmax and σmin of `Z2` at `q`.
