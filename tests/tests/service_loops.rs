@@ -152,6 +152,10 @@ fn busy_polling_answers_every_command_and_stops_on_sigint() {
     println!("busy-poll: {s}");
     assert_eq!(s["commands_accepted"], COMMANDS);
     assert_eq!(s["commands_rejected"], 0);
-    assert!(s["cycles"].as_u64().unwrap() >= COMMANDS, "{s}");
+    // A busy-poll cycle runs when a poll finds new commands and computes the newest: at most
+    // one per command (fewer when several arrive between two polls), never without one.
+    let cycles = s["cycles"].as_u64().unwrap();
+    assert!((1..=COMMANDS).contains(&cycles), "{s}");
+    assert_eq!(s["cycle_slips"], 0, "busy polling has no periods to miss");
     assert!(h.cycles >= 1);
 }
