@@ -281,7 +281,6 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         .map(|i| (x_end[i] - goal_n[i]).powi(2))
         .sum::<f64>()
         .sqrt();
-    let metrics = compute_metrics(&model, &traj, Some(ee_error))?;
     let inputs = format!(
         "{}, {} or --duration {}",
         largest("--from", &from),
@@ -289,6 +288,10 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
             .map_or_else(|| "--to-ee".to_owned(), |t| largest("--to", t)),
         traj.duration()
     );
+    // A kernel failure here (e.g. infinite accelerations of a tiny --duration) names the
+    // options, not only the kernel's quantity.
+    let metrics = compute_metrics(&model, &traj, Some(ee_error))
+        .with_context(|| format!("the plan's metrics overflowed: {inputs} are out of range"))?;
     ensure_finite(
         [
             ("rotational disturbance", metrics.rotational_disturbance_rad),

@@ -113,7 +113,7 @@ mod tests {
     fn generated_vectors_round_trip_and_generated_garbage_fails_cleanly() {
         let names = ["a", "b", "c"];
         let mut state = edm_testkit::random::Seeded::new(0x5eed_0016);
-        for _ in 0..2000 {
+        for _ in edm_testkit::fuzz::cases(2000) {
             // Finite values of any magnitude, printed as Rust prints them, parse back exactly.
             let v: Vec<f64> = (0..3)
                 .map(|_| f64::from_bits(state.word()))

@@ -344,7 +344,7 @@ fn generated_mutations_of_valid_files_load_or_fail_cleanly() {
     assert!(load_urdf_str(VALID_URDF, "gen.urdf").is_ok());
     assert!(load_toml_str(VALID_TOML, "gen.toml").is_ok());
     let mut rng = Seeded::new(0x5eed_0014);
-    for _ in 0..1500 {
+    for _ in edm_testkit::fuzz::cases(1500) {
         check_outcome(
             load_urdf_str(&mutate(&mut rng, VALID_URDF), "gen.urdf"),
             "gen.urdf",
@@ -369,7 +369,7 @@ fn generated_random_numbers_in_every_field_load_or_fail_cleanly() {
             _ => format!("{}", rng.word() as f64 / u64::MAX as f64),
         }
     };
-    for _ in 0..400 {
+    for _ in edm_testkit::fuzz::cases(400) {
         let mut n = || number(&mut rng);
         let text = format!(
             r#"<robot name="g"><link name="b"><inertial><origin xyz="{} {} {}" rpy="{} {} {}"/><mass value="{}"/><inertia ixx="{}" ixy="{}" ixz="{}" iyy="{}" iyz="{}" izz="{}"/></inertial></link>

@@ -3,6 +3,7 @@
 //! body velocities, momentum and kinetic energy that shares no code with the kernel.
 
 pub mod alloc;
+pub mod fuzz;
 pub mod generate;
 pub mod random;
 pub mod reference;

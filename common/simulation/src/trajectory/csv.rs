@@ -190,7 +190,7 @@ mod tests {
             "1e-300", "3.0", "#", "0.25",
         ];
         let mut state = edm_testkit::random::Seeded::new(0x5eed_0017);
-        for _ in 0..1500 {
+        for _ in edm_testkit::fuzz::cases(1500) {
             let rows = (state.word() % 6) as usize;
             let mut text = String::from("t,shoulder,elbow\n");
             for r in 0..rows {
