@@ -8,7 +8,9 @@
 //! survivor dies or stalls when another process is killed (its own counter — health cycles,
 //! simulation steps, command sequence numbers — advances in every round); every restarted
 //! process starts (the role is free again after a SIGKILL). At the end a SIGTERM stops every
-//! process with exit code 0 and nothing of the domain remains in /dev/shm or the root path.
+//! process with exit code 0; what remains is at most the files of nodes SIGKILLed half-way
+//! through creating themselves or cleaning another (iceoryx2 leaves them "undefined") and the
+//! node counter, and `edm cleanup` then leaves nothing in /dev/shm or the root path.
 //!
 //! `EDM_FAULT_SECS` sets the duration (default 60 s; the closing measurements ran 600 s);
 //! `EDM_FAULT_SEED` the seed of the victims and pauses. The figures are printed at the end.
@@ -285,9 +287,10 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
             // and the monitor read what others publish: they must not stall either.)
             if let (Some(b), Some(now)) = (before[r], progress(&seen, role)) {
                 let moved = now != b || wait_until(5 * SECOND, || progress(&seen, role) != Some(b));
+                let stderr = tail(&p.process(index[r]).stderr()).to_owned();
                 assert!(
                     moved,
-                    "round {rounds}: {role} stalled at {b} after {} was killed",
+                    "round {rounds}: {role} stalled at {b} after {} was killed; its stderr:\n{stderr}",
                     ROLES[victim]
                 );
             }
@@ -332,8 +335,38 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
     assert_eq!((non_finite, stale), (0, 0), "first: {first:?}");
     assert!(samples > rounds, "the monitor saw the streams");
 
-    // Nothing remains: the last process released the domain once the checker was gone.
+    // What remains after the final SIGTERM. iceoryx2 0.10 leaves the files of a node that
+    // was SIGKILLed half-way through creating itself or cleaning up another (its monitor
+    // and tags without details: an "undefined" node that no dead-node cleanup touches), and
+    // then keeps its node counter. Those, and only those, may remain; `edm cleanup` removes
+    // them.
     edm_ipc::release_domain_if_unused(p.settings()).unwrap();
+    let nodes = edm_ipc::list_nodes(p.settings()).unwrap();
+    assert!(
+        nodes
+            .iter()
+            .all(|n| n.liveness == edm_ipc::NodeLiveness::Undefined),
+        "only half-created or half-cleaned nodes remain: {nodes:?}"
+    );
+    let left = p.all_files();
+    assert!(
+        left.shm.iter().all(|f| f
+            .to_string_lossy()
+            .ends_with(edm_ipc::cleanup::GLOBAL_MGMT_SUFFIX)),
+        "no segment but the node counter remains: {left:?}"
+    );
+    eprintln!(
+        "after the final SIGTERM: {} undefined node(s), {} file(s) left",
+        nodes.len(),
+        left.len()
+    );
+    let cleanup = p.spawn("edm", &["cleanup"]);
+    assert_eq!(
+        p.process(cleanup).wait(60 * SECOND),
+        Some(0),
+        "{}",
+        p.process(cleanup).stderr()
+    );
     let left = p.all_files();
     assert!(
         left.is_empty(),

@@ -112,6 +112,51 @@ pub fn clean_dead_domain(settings: &IpcSettings) -> Result<DomainCleanup, Domain
     })
 }
 
+/// Removes the static configs of services whose creation never finished — a process was
+/// SIGKILLed while creating the service, so iceoryx2 0.10 answers every later open with
+/// `HangsInCreation`, for ever. Such a file under `<root>/services/` still has the mode 0600
+/// iceoryx2 writes it with (it becomes 0400 when the creation completes) and is older than
+/// `older_than`. Returns the files removed.
+pub fn remove_hung_services(
+    settings: &IpcSettings,
+    older_than: Duration,
+) -> Result<Vec<std::path::PathBuf>, CleanupError> {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = settings.root_path().join("services");
+    let mut removed = Vec::new();
+    let entries = match std::fs::read_dir(&dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(source) => {
+            return Err(CleanupError::Io {
+                action: "reading",
+                path: dir,
+                source,
+            });
+        }
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if !name.starts_with(settings.prefix()) || !name.ends_with(".service") {
+            continue;
+        }
+        let Ok(meta) = entry.metadata() else { continue };
+        // iceoryx2 writes a service's static config with mode 0600 and makes it 0400 when
+        // the creation is complete.
+        let unfinished = meta.permissions().mode() & 0o777 == 0o600;
+        let old = meta
+            .modified()
+            .ok()
+            .and_then(|m| m.elapsed().ok())
+            .is_some_and(|age| age > older_than);
+        if unfinished && old && std::fs::remove_file(entry.path()).is_ok() {
+            removed.push(entry.path());
+        }
+    }
+    Ok(removed)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

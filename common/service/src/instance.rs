@@ -18,7 +18,7 @@ use std::time::Duration;
 
 use edm_ipc::iceoryx2::port::notifier::{Notifier, NotifierCreateError};
 use edm_ipc::iceoryx2::prelude::ServiceName;
-use edm_ipc::iceoryx2::service::builder::event::EventOpenOrCreateError;
+use edm_ipc::iceoryx2::service::builder::event::{EventOpenError, EventOpenOrCreateError};
 use edm_ipc::iceoryx2::service::port_factory::PortFactory;
 use edm_ipc::iceoryx2::service::port_factory::event;
 use edm_ipc::{CallbackProgression, IpcNode, NodeInfo, NodeListError, cleanup_dead_nodes};
@@ -27,6 +27,10 @@ use edm_ipc::{CallbackProgression, IpcNode, NodeInfo, NodeListError, cleanup_dea
 pub const CLAIM_ATTEMPTS: u32 = 40;
 /// The pause between two attempts (so a claim gives up after about 2 s).
 pub const CLAIM_RETRY_PAUSE: Duration = Duration::from_millis(50);
+
+/// How old the config of a service that hangs in creation must be before a claim removes it
+/// (twice iceoryx2's default creation timeout of 2 s).
+pub const HUNG_SERVICE_AGE: Duration = Duration::from_secs(4);
 
 /// The iceoryx2 service that stands for the role `role` of the pipeline `prefix`.
 pub fn instance_service_name(prefix: &str, role: &str) -> String {
@@ -130,17 +134,37 @@ impl InstanceClaim {
             if attempt > 0 {
                 std::thread::sleep(CLAIM_RETRY_PAUSE);
             }
-            let service = node
+            let service = match node
                 .node()
                 .service_builder(&service_name)
                 .event()
                 .max_notifiers(1)
                 .max_listeners(1)
                 .open_or_create()
-                .map_err(|source| InstanceError::Service {
-                    name: name.clone(),
-                    source,
-                })?;
+            {
+                Ok(s) => s,
+                // A holder killed while it created the service left it half-made: iceoryx2
+                // waited its creation timeout already; remove the hung config and retry.
+                Err(EventOpenOrCreateError::EventOpenError(EventOpenError::HangsInCreation))
+                    if attempt + 1 < CLAIM_ATTEMPTS =>
+                {
+                    let removed = edm_ipc::dead_domain::remove_hung_services(
+                        node.settings(),
+                        HUNG_SERVICE_AGE,
+                    );
+                    tracing::warn!(
+                        "{name} hangs in creation (its creator was killed); removed {:?}",
+                        removed
+                    );
+                    continue;
+                }
+                Err(source) => {
+                    return Err(InstanceError::Service {
+                        name: name.clone(),
+                        source,
+                    });
+                }
+            };
             match service.notifier_builder().create() {
                 Ok(notifier) => {
                     return Ok(InstanceClaim {
