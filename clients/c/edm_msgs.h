@@ -363,8 +363,8 @@ EDM_STATIC_ASSERT(offsetof(edm_event_t, source) == 28 && sizeof(((edm_event_t *)
 EDM_STATIC_ASSERT(offsetof(edm_event_t, reserved) == 29 && sizeof(((edm_event_t *)0)->reserved) == 3, "Event.reserved");
 
 /* Health: Health telemetry of the disturbance service: the reliable counters (events are rate-limited). */
-#define EDM_HEALTH_TYPE_NAME "edm::Health::v1"
-#define EDM_HEALTH_SIZE 152
+#define EDM_HEALTH_TYPE_NAME "edm::Health::v2"
+#define EDM_HEALTH_SIZE 160
 #define EDM_HEALTH_ALIGN 8
 typedef struct edm_health {
     uint64_t stamp_ns; /* CLOCK_MONOTONIC time (ns since boot of the host) [ns] */
@@ -377,13 +377,14 @@ typedef struct edm_health {
     uint64_t rejected_by_reason[8]; /* rejected commands, indexed by CommandRejection code {CommandRejection} */
     uint64_t stale_cycles; /* cycles that found no fresh command within the stale timeout */
     uint64_t stale_events; /* times commands went stale (transitions) */
+    uint64_t commands_failed; /* accepted commands whose computation failed (non-finite result, e.g. rates that overflow the kernel); the service kept the safe output for them */
     uint32_t peers_seen; /* distinct commanders (publishers) seen since start */
     uint32_t peers_connected; /* commanders connected now */
     uint32_t pid; /* process id of the service */
     uint8_t output_mode; /* mode of the last output {OutputMode} */
     uint8_t reserved[3]; /* reserved: write zeros, ignore when reading */
 } edm_health_t;
-EDM_STATIC_ASSERT(sizeof(edm_health_t) == 152, "Health size");
+EDM_STATIC_ASSERT(sizeof(edm_health_t) == 160, "Health size");
 EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_health_t) == 8, "Health alignment");
 EDM_STATIC_ASSERT(offsetof(edm_health_t, stamp_ns) == 0 && sizeof(((edm_health_t *)0)->stamp_ns) == 8, "Health.stamp_ns");
 EDM_STATIC_ASSERT(offsetof(edm_health_t, cycles) == 8 && sizeof(((edm_health_t *)0)->cycles) == 8, "Health.cycles");
@@ -395,11 +396,12 @@ EDM_STATIC_ASSERT(offsetof(edm_health_t, commands_accepted) == 48 && sizeof(((ed
 EDM_STATIC_ASSERT(offsetof(edm_health_t, rejected_by_reason) == 56 && sizeof(((edm_health_t *)0)->rejected_by_reason) == 64, "Health.rejected_by_reason");
 EDM_STATIC_ASSERT(offsetof(edm_health_t, stale_cycles) == 120 && sizeof(((edm_health_t *)0)->stale_cycles) == 8, "Health.stale_cycles");
 EDM_STATIC_ASSERT(offsetof(edm_health_t, stale_events) == 128 && sizeof(((edm_health_t *)0)->stale_events) == 8, "Health.stale_events");
-EDM_STATIC_ASSERT(offsetof(edm_health_t, peers_seen) == 136 && sizeof(((edm_health_t *)0)->peers_seen) == 4, "Health.peers_seen");
-EDM_STATIC_ASSERT(offsetof(edm_health_t, peers_connected) == 140 && sizeof(((edm_health_t *)0)->peers_connected) == 4, "Health.peers_connected");
-EDM_STATIC_ASSERT(offsetof(edm_health_t, pid) == 144 && sizeof(((edm_health_t *)0)->pid) == 4, "Health.pid");
-EDM_STATIC_ASSERT(offsetof(edm_health_t, output_mode) == 148 && sizeof(((edm_health_t *)0)->output_mode) == 1, "Health.output_mode");
-EDM_STATIC_ASSERT(offsetof(edm_health_t, reserved) == 149 && sizeof(((edm_health_t *)0)->reserved) == 3, "Health.reserved");
+EDM_STATIC_ASSERT(offsetof(edm_health_t, commands_failed) == 136 && sizeof(((edm_health_t *)0)->commands_failed) == 8, "Health.commands_failed");
+EDM_STATIC_ASSERT(offsetof(edm_health_t, peers_seen) == 144 && sizeof(((edm_health_t *)0)->peers_seen) == 4, "Health.peers_seen");
+EDM_STATIC_ASSERT(offsetof(edm_health_t, peers_connected) == 148 && sizeof(((edm_health_t *)0)->peers_connected) == 4, "Health.peers_connected");
+EDM_STATIC_ASSERT(offsetof(edm_health_t, pid) == 152 && sizeof(((edm_health_t *)0)->pid) == 4, "Health.pid");
+EDM_STATIC_ASSERT(offsetof(edm_health_t, output_mode) == 156 && sizeof(((edm_health_t *)0)->output_mode) == 1, "Health.output_mode");
+EDM_STATIC_ASSERT(offsetof(edm_health_t, reserved) == 157 && sizeof(((edm_health_t *)0)->reserved) == 3, "Health.reserved");
 
 /* SimState: The simulated system's state (simulator). */
 #define EDM_SIM_STATE_TYPE_NAME "edm::SimState::v2"
@@ -483,8 +485,8 @@ EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_model_info_request_t) == 8, "ModelInfoRequest 
 EDM_STATIC_ASSERT(offsetof(edm_model_info_request_t, reserved) == 0 && sizeof(((edm_model_info_request_t *)0)->reserved) == 8, "ModelInfoRequest.reserved");
 
 /* ModelInfoResponse: The model the service computes with: joints in q order and the limits it enforces. */
-#define EDM_MODEL_INFO_RESPONSE_TYPE_NAME "edm::ModelInfoResponse::v1"
-#define EDM_MODEL_INFO_RESPONSE_SIZE 3160
+#define EDM_MODEL_INFO_RESPONSE_TYPE_NAME "edm::ModelInfoResponse::v2"
+#define EDM_MODEL_INFO_RESPONSE_SIZE 4248
 #define EDM_MODEL_INFO_RESPONSE_ALIGN 8
 typedef struct edm_model_info_response {
     uint64_t period_ns; /* configured loop period; 0 in on-command mode [ns] */
@@ -498,8 +500,16 @@ typedef struct edm_model_info_response {
     double position_max[32]; /* enforced upper position limit; +infinity where unlimited [rad | m] */
     double velocity_max[32]; /* enforced rate limit (absolute value); +infinity where unlimited [rad/s | m/s] */
     double acceleration_max[32]; /* enforced acceleration limit (absolute value); +infinity where unlimited [rad/s^2 | m/s^2] */
+    uint8_t wheel_cluster[64]; /* the wheel cluster the service commands: its file's stem (e.g. pyramid4) or inline; a simulator takes its wheels from here */
+    uint8_t wheel_names[8][64]; /* wheel names in wheel-command order */
+    double wheel_axis_b[8][3]; /* unit spin axis of each wheel (body axes) */
+    double wheel_rotor_inertia_kg_m2[8]; /* rotor inertia about the spin axis [kg*m^2] */
+    double wheel_torque_max_nm[8]; /* largest motor torque magnitude [N*m] */
+    double wheel_torque_min_nm[8]; /* commands below this magnitude are not executed; 0: none [N*m] */
+    double wheel_power_max_w[8]; /* largest mechanical power u*Omega the motor delivers [W] */
+    double wheel_speed_max_rad_s[8]; /* largest rotor speed magnitude relative to the spacecraft [rad/s] */
 } edm_model_info_response_t;
-EDM_STATIC_ASSERT(sizeof(edm_model_info_response_t) == 3160, "ModelInfoResponse size");
+EDM_STATIC_ASSERT(sizeof(edm_model_info_response_t) == 4248, "ModelInfoResponse size");
 EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_model_info_response_t) == 8, "ModelInfoResponse alignment");
 EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, period_ns) == 0 && sizeof(((edm_model_info_response_t *)0)->period_ns) == 8, "ModelInfoResponse.period_ns");
 EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, pid) == 8 && sizeof(((edm_model_info_response_t *)0)->pid) == 4, "ModelInfoResponse.pid");
@@ -512,6 +522,14 @@ EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, position_min) == 2136 && s
 EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, position_max) == 2392 && sizeof(((edm_model_info_response_t *)0)->position_max) == 256, "ModelInfoResponse.position_max");
 EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, velocity_max) == 2648 && sizeof(((edm_model_info_response_t *)0)->velocity_max) == 256, "ModelInfoResponse.velocity_max");
 EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, acceleration_max) == 2904 && sizeof(((edm_model_info_response_t *)0)->acceleration_max) == 256, "ModelInfoResponse.acceleration_max");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_cluster) == 3160 && sizeof(((edm_model_info_response_t *)0)->wheel_cluster) == 64, "ModelInfoResponse.wheel_cluster");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_names) == 3224 && sizeof(((edm_model_info_response_t *)0)->wheel_names) == 512, "ModelInfoResponse.wheel_names");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_axis_b) == 3736 && sizeof(((edm_model_info_response_t *)0)->wheel_axis_b) == 192, "ModelInfoResponse.wheel_axis_b");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_rotor_inertia_kg_m2) == 3928 && sizeof(((edm_model_info_response_t *)0)->wheel_rotor_inertia_kg_m2) == 64, "ModelInfoResponse.wheel_rotor_inertia_kg_m2");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_torque_max_nm) == 3992 && sizeof(((edm_model_info_response_t *)0)->wheel_torque_max_nm) == 64, "ModelInfoResponse.wheel_torque_max_nm");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_torque_min_nm) == 4056 && sizeof(((edm_model_info_response_t *)0)->wheel_torque_min_nm) == 64, "ModelInfoResponse.wheel_torque_min_nm");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_power_max_w) == 4120 && sizeof(((edm_model_info_response_t *)0)->wheel_power_max_w) == 64, "ModelInfoResponse.wheel_power_max_w");
+EDM_STATIC_ASSERT(offsetof(edm_model_info_response_t, wheel_speed_max_rad_s) == 4184 && sizeof(((edm_model_info_response_t *)0)->wheel_speed_max_rad_s) == 64, "ModelInfoResponse.wheel_speed_max_rad_s");
 
 /* PlanRequest: A planning request: from a joint configuration to a joint or end-effector goal, over a duration, with a velocity profile; optionally streamed as JointCommands. */
 #define EDM_PLAN_REQUEST_TYPE_NAME "edm::PlanRequest::v1"

@@ -27,9 +27,10 @@ pub(crate) enum Demo {
 pub(crate) struct CommandArgs {
     #[command(flatten)]
     pipeline: PipelineArgs,
-    /// Model whose joints are commanded (the service's model).
-    #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
-    model: String,
+    /// Model whose joints are commanded. Default: the running disturbance service's (asked
+    /// over model_info); a model given here must be the service's, or the command is refused.
+    #[arg(long)]
+    model: Option<String>,
     /// Joint trajectory CSV: header `t,<joint names…>` (s, rad or m), in any column order.
     /// Optional columns `qd_<joint>` and `qdd_<joint>` give rates and accelerations (then all
     /// columns are interpolated linearly); without them positions are interpolated by a C²
@@ -242,17 +243,24 @@ pub(crate) fn run(args: CommandArgs) -> anyhow::Result<()> {
         "--rate {}: must be in (0, 20000] Hz",
         args.rate
     );
-    let model = crate::load_model(&args.model)?;
+    let settings = args.pipeline.settings()?;
+    let result = stream(&args, &settings);
+    crate::ipc_args::release(&settings);
+    result
+}
+
+fn stream(args: &CommandArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result<()> {
+    let node = IpcNode::create("edm-command", settings)?;
+    let bus = Bus::new(&node, &args.pipeline.prefix)?;
+    let model =
+        crate::service_model::resolve(&bus, args.model.as_deref(), edm_bus::DEFAULT_QUERY_TIMEOUT)?;
     let n = model.dof();
     anyhow::ensure!(
         n <= edm_msgs::MAX_JOINTS,
         "the model has {n} joints; commands carry at most {}",
         edm_msgs::MAX_JOINTS
     );
-    let source = read_source(&args, &model)?;
-    let settings = args.pipeline.settings()?;
-    let node = IpcNode::create("edm-command", &settings)?;
-    let bus = Bus::new(&node, &args.pipeline.prefix)?;
+    let source = read_source(args, &model)?;
     let publisher = bus.publisher::<JointCommand>()?;
     let period_ns = (1e9 / args.rate).round() as u64;
     let timer = PeriodicTimer::new(period_ns)?;
@@ -305,6 +313,5 @@ pub(crate) fn run(args: CommandArgs) -> anyhow::Result<()> {
     drop(publisher);
     drop(bus);
     drop(node);
-    crate::ipc_args::release(&settings);
     Ok(())
 }

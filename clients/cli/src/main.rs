@@ -12,6 +12,7 @@ mod model_cmd;
 mod monitor_cmd;
 mod plan_cmd;
 mod render;
+mod service_model;
 mod sim_cmd;
 mod status_cmd;
 mod values;

@@ -114,7 +114,7 @@ def test_every_class_of_bad_command_is_rejected_and_counted(procs, domain):
             # Health counts every rejection; events are rate-limited (see the interface).
             h = p.wait_for("health", lambda h, r=reason: h.rejected_by_reason[r] >= 1, 5.0)
             assert h is not None, f"{reason.name} not counted\n{procs.log_text()}"
-        # The sequence check spans the stale timeout only: a good command, then at once its
+        # The sequence rule: a good command, then at once its
         # repeat and an older one.
         accepted = p.publish_command(good)
         p.publish_raw(raw(accepted))

@@ -213,6 +213,43 @@ impl<'n> Bus<'n> {
 /// How long a query client waits for a server by default.
 pub const DEFAULT_QUERY_TIMEOUT: Duration = Duration::from_secs(2);
 
+/// Why the service's model could not be asked for.
+#[derive(Debug, thiserror::Error)]
+pub enum QueryError {
+    #[error(transparent)]
+    Open(#[from] BusError),
+    /// No server appeared on the topic within the timeout.
+    #[error("no disturbance service answers {topic} (waited {timeout:?})")]
+    NoServer { topic: String, timeout: Duration },
+    #[error("asking {topic}")]
+    Call {
+        topic: String,
+        #[source]
+        source: edm_ipc::RpcCallError,
+    },
+}
+
+/// Asks the pipeline's disturbance service for its model, wheels and limits
+/// ([`ModelInfoResponse`]), waiting up to `timeout` for the service to appear (it may be
+/// starting at the same time) and for its answer.
+pub fn query_model_info(bus: &Bus<'_>, timeout: Duration) -> Result<ModelInfoResponse, QueryError> {
+    let topic = bus.topics().name(Topic::ModelInfo);
+    let client = bus.model_info_client()?;
+    let start = std::time::Instant::now();
+    while client.server_count() == 0 {
+        if start.elapsed() >= timeout {
+            return Err(QueryError::NoServer { topic, timeout });
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let left = timeout
+        .saturating_sub(start.elapsed())
+        .max(Duration::from_millis(100));
+    client
+        .call(ModelInfoRequest { reserved: 0 }, left)
+        .map_err(|source| QueryError::Call { topic, source })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,5 +272,33 @@ mod tests {
             .unwrap();
         assert_eq!(other.poll_latest().unwrap(), None);
         assert!(Bus::new(&node, "bad prefix").is_err());
+    }
+
+    #[test]
+    fn the_model_query_waits_for_a_server_and_says_when_there_is_none() {
+        let domain = TestDomain::new().unwrap();
+        let node = IpcNode::create("bus-test", domain.settings()).unwrap();
+        let bus = Bus::new(&node, "q1").unwrap();
+        let e = query_model_info(&bus, Duration::from_millis(50)).unwrap_err();
+        assert!(matches!(e, QueryError::NoServer { .. }), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "no disturbance service answers edm/q1/model_info (waited 50ms)"
+        );
+        let server = bus.model_info_server().unwrap();
+        let mut answer = ModelInfoResponse::ZERO;
+        answer.dof = 3;
+        std::thread::scope(|s| {
+            let asker = s.spawn(|| {
+                let node = IpcNode::create("bus-asker", domain.settings()).unwrap();
+                let bus = Bus::new(&node, "q1").unwrap();
+                query_model_info(&bus, Duration::from_secs(5)).map(|r| r.dof)
+            });
+            while !asker.is_finished() {
+                server.serve(|_| answer).unwrap();
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            assert_eq!(asker.join().unwrap().unwrap(), 3);
+        });
     }
 }

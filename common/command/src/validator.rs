@@ -12,7 +12,7 @@ const LIMIT_SLACK: f64 = 1e-9;
 /// 2. every `q`, `q̇`, `q̈` finite ([`CommandRejection::NonFinite`]);
 /// 3. position, then velocity, then acceleration limits, each over all joints;
 /// 4. the sequence number: strictly increasing, a repeat is a duplicate, a smaller one out
-///    of order.
+///    of order — for the commander's whole life (see [`CommandValidator::reset_sequence`]).
 ///
 /// [`CommandValidator::check`] does not change the validator; [`CommandValidator::accept`]
 /// records the sequence of a command the process took (a rejected command — by these checks
@@ -40,8 +40,9 @@ impl CommandValidator {
         self.last_sequence
     }
 
-    /// Forgets the last sequence number: the next command starts a new stream (after a
-    /// commander died or went stale, a new one may start again from 0).
+    /// Forgets the last sequence number: the next command starts a new stream. Call it only
+    /// when a commander left or died (its publisher dropped or found dead): the rule holds
+    /// for a commander's whole life, a pause (stale commands) does not reset it.
     pub fn reset_sequence(&mut self) {
         self.last_sequence = None;
     }

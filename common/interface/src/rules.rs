@@ -1,5 +1,7 @@
 //! The rules a client must follow, as text built from the numbers in the code.
 
+use edm_ipc::stream::event_ids;
+
 use crate::model::{Iceoryx2Doc, RpcDoc, RuleDoc, TopicDoc};
 
 /// The disturbance service's timings (from its built-in configuration).
@@ -116,13 +118,25 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
         rule(
             "qos",
             "Open every service with the documented QoS",
-            "Open or create each publish-subscribe, event and request-response service with \
-             exactly the numbers listed for it (buffer, history, publishers, subscribers, \
-             nodes, borrowed samples, safe overflow; notifiers, listeners, event ids). A \
-             client that creates a service first with other values makes the pipeline's \
-             services refuse to start (iceoryx2 rejects an opener asking for more than the \
-             service was created with); asking for less than the service has is accepted."
-                .to_owned(),
+            format!(
+                "Open or create each publish-subscribe, event and request-response service \
+                 with exactly the numbers listed for it (buffer, history, publishers, \
+                 subscribers, nodes, borrowed samples, safe overflow; notifiers, listeners, \
+                 event ids). The pipeline's processes open a stream that a client created \
+                 first with other numbers as it is, if it serves them: safe overflow {}; one \
+                 free publisher or subscriber slot; at least {} borrowed samples for a \
+                 subscriber (which then uses the service's buffer if that is smaller); one \
+                 notifier or listener; lifecycle event ids {}, {}, {} (created, dropped, dead) \
+                 or none; the stream's deadline if it has one. Otherwise they refuse to start \
+                 with a message naming the setting, its value and the need. Smaller numbers \
+                 still limit the pipeline (fewer monitors, shorter queues): prefer the \
+                 documented ones.",
+                edm_ipc::SAFE_OVERFLOW,
+                edm_ipc::SUBSCRIBER_MAX_BORROWED_SAMPLES,
+                event_ids::PUBLISHER_CREATED.as_value(),
+                event_ids::PUBLISHER_DROPPED.as_value(),
+                event_ids::PUBLISHER_DEAD.as_value(),
+            ),
         ),
         rule(
             "wake_up",
@@ -139,14 +153,13 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
         rule(
             "sequence",
             "Sequence numbers",
-            format!(
-                "JointCommand.sequence must increase strictly per commander: a repeat is \
-                 rejected as duplicate_sequence, a smaller value as out_of_order_sequence (a \
-                 rejected command does not advance it). The check only spans the stale \
-                 timeout: after {} without an accepted command, or when a commander leaves or \
-                 dies, the service forgets the last sequence and any value is accepted again.",
-                ms(t.stale_timeout_ns)
-            ),
+            "JointCommand.sequence must increase strictly per commander, for the commander's \
+             whole life: a repeat is rejected as duplicate_sequence, a smaller value as \
+             out_of_order_sequence (a rejected command does not advance it). A pause, also \
+             one longer than the stale timeout, does not reset it. The service forgets the \
+             last sequence only when a commander leaves or dies (its publisher is dropped or \
+             found dead); then the next commander may start from any value."
+                .to_owned(),
         ),
         rule(
             "stale",
@@ -166,8 +179,9 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
             format!(
                 "The same event kind (code and detail, e.g. command_rejected for one reason) is \
                  published at most once per {}; its value carries the occurrences it stands \
-                 for. Health (every {}) counts every acceptance, rejection by reason, stale \
-                 cycle and slip: use its counters, not event counts, to account for commands.",
+                 for. Health (every {}) counts every acceptance, rejection by reason, failed \
+                 computation (commands_failed), stale cycle and slip: use its counters, not \
+                 event counts, to account for commands.",
                 ms(t.event_min_interval_ns),
                 ms(t.health_period_ns)
             ),

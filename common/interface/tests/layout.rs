@@ -138,6 +138,7 @@ fn descriptions_match_the_rust_layouts_field_by_field() {
             rejected_by_reason,
             stale_cycles,
             stale_events,
+            commands_failed,
             peers_seen,
             peers_connected,
             pid,
@@ -195,6 +196,14 @@ fn descriptions_match_the_rust_layouts_field_by_field() {
             position_max,
             velocity_max,
             acceleration_max,
+            wheel_cluster,
+            wheel_names,
+            wheel_axis_b,
+            wheel_rotor_inertia_kg_m2,
+            wheel_torque_max_nm,
+            wheel_torque_min_nm,
+            wheel_power_max_w,
+            wheel_speed_max_rad_s,
         }
     );
     check!(

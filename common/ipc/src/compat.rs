@@ -105,7 +105,7 @@ impl<T: Debug + ZeroCopySend + 'static> Services<T> {
         };
         let incompatible = |what| StreamCreateError::Incompatible {
             name: name.to_owned(),
-            what,
+            what: Box::new(what),
         };
         let pubsub = match node
             .node()

@@ -193,8 +193,8 @@ pub enum StreamCreateError {
     Incompatible {
         /// The stream.
         name: String,
-        /// The setting.
-        what: Incompatibility,
+        /// The setting (boxed: keeps the error small).
+        what: Box<Incompatibility>,
     },
 }
 

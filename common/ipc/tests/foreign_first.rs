@@ -91,7 +91,7 @@ impl Foreign {
 
 fn incompatibility(e: StreamCreateError) -> Incompatibility {
     match e {
-        StreamCreateError::Incompatible { what, .. } => what,
+        StreamCreateError::Incompatible { what, .. } => *what,
         other => panic!("expected an incompatibility, got {other:?}"),
     }
 }

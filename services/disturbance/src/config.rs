@@ -198,6 +198,9 @@ pub struct ServiceConfig {
     pub loop_settings: LoopSettings,
     pub limits: LimitSettings,
     pub wheels: WheelCluster,
+    /// The cluster's name: its file's stem (`pyramid4`) or `inline` (`[[wheels.wheel]]`
+    /// tables); announced in model info, so that a simulator takes the same wheels.
+    pub wheels_name: String,
     pub initial_momentum_nms: Vec<f64>,
     pub saturation: SaturationSettings,
 }
@@ -360,6 +363,7 @@ impl ServiceConfig {
             loop_settings,
             limits,
             wheels,
+            wheels_name: cluster_name(&raw.wheels),
             initial_momentum_nms,
             saturation,
         })
@@ -372,7 +376,7 @@ impl ServiceConfig {
             "config {}: mode {:?}, period {} ns ({:.1} Hz), wait {:?}, stale timeout {} ms, \
              health every {} ms, events at most every {} ms, housekeeping every {} ms, \
              dead-node cleanup every {} ms, real-time {}; limits: position {}, velocity {}, acceleration {} \
-             (default acceleration max {:?}); {} wheels [{}]; saturation caution {} warning {} \
+             (default acceleration max {:?}); wheels {} ({} wheels: {}); saturation caution {} warning {} \
              hysteresis {}",
             self.source,
             l.mode,
@@ -395,6 +399,7 @@ impl ServiceConfig {
             self.limits.check_velocity,
             self.limits.check_acceleration,
             self.limits.default_acceleration_max,
+            self.wheels_name,
             self.wheels.len(),
             self.wheels
                 .wheels()
@@ -407,6 +412,16 @@ impl ServiceConfig {
             self.saturation.hysteresis
         )
     }
+}
+
+/// `pyramid4` for `file = "../wheels/pyramid4.toml"`, `inline` for `[[wheels.wheel]]` tables.
+fn cluster_name(w: &WheelsFile) -> String {
+    w.file
+        .as_deref()
+        .and_then(|f| Path::new(f).file_stem())
+        .and_then(|s| s.to_str())
+        .unwrap_or("inline")
+        .to_owned()
 }
 
 fn load_wheels(
@@ -467,7 +482,8 @@ mod tests {
         let c = ServiceConfig::builtin().unwrap();
         assert_eq!(c.loop_settings.period_ns, 1_000_000);
         assert_eq!(c.wheels.len(), 4);
-        assert!(c.summary().contains("4 wheels"));
+        assert_eq!(c.wheels_name, "pyramid4");
+        assert!(c.summary().contains("wheels pyramid4 (4 wheels"));
     }
 
     #[test]

@@ -36,6 +36,8 @@ pub struct DisturbanceCycle {
     ws: Workspace,
     validator: CommandValidator,
     wheels: WheelState,
+    /// The cluster's name (announced in model info).
+    wheels_name: String,
     events: EventQueue,
     stale_timeout_ns: u64,
     started_ns: u64,
@@ -85,6 +87,7 @@ impl DisturbanceCycle {
                 &config.initial_momentum_nms,
                 &config.saturation,
             ),
+            wheels_name: config.wheels_name.clone(),
             events: EventQueue::new(
                 edm_msgs::Source::Disturbance,
                 config.loop_settings.event_min_interval_ns,
@@ -154,8 +157,8 @@ impl DisturbanceCycle {
         if stale_now && !self.stale {
             self.stale = true;
             self.health.stale_events += 1;
-            // A new commander may start its sequence again.
-            self.validator.reset_sequence();
+            // The sequence is not forgotten: a commander that paused keeps its numbering
+            // (only a commander that leaves or dies frees it, see reset_command_sequence).
             self.events.push(
                 now_ns,
                 Occurrence::new(EventCode::CommandsStale, Severity::Warning)
@@ -208,6 +211,8 @@ impl DisturbanceCycle {
         let ok = evaluate(&self.model, &mut self.ws, state).is_ok() && self.fill_report(cmd);
         self.last_compute_ok = ok;
         if !ok {
+            // Counted every time (the event below is rate-limited).
+            self.health.commands_failed += 1;
             self.events.push_rate_limited(
                 now_ns,
                 Occurrence::new(EventCode::ComputeFailed, Severity::Warning).sequence(cmd.sequence),
@@ -328,7 +333,8 @@ impl DisturbanceCycle {
     pub fn wheel_command(&self) -> &WheelCommand {
         &self.wheel_command
     }
-    /// A commander went away: the next one may restart its sequence.
+    /// A commander went away (left or died): the next one may restart its sequence. The
+    /// only reset: the sequence rule holds for a commander's whole life.
     pub fn reset_command_sequence(&mut self) {
         self.validator.reset_sequence();
     }
@@ -356,6 +362,16 @@ impl DisturbanceCycle {
         info.pid = std::process::id();
         info.dof = self.model.dof() as u32;
         info.wheel_count = self.wheels.cluster().len() as u32;
+        info.wheel_cluster = encode_text(&self.wheels_name);
+        for (k, w) in self.wheels.cluster().wheels().iter().enumerate() {
+            info.wheel_names[k] = encode_text(&w.name);
+            info.wheel_axis_b[k] = w.axis_b.into();
+            info.wheel_rotor_inertia_kg_m2[k] = w.rotor_inertia;
+            info.wheel_torque_max_nm[k] = w.torque_max;
+            info.wheel_torque_min_nm[k] = w.torque_min;
+            info.wheel_power_max_w[k] = w.power_max;
+            info.wheel_speed_max_rad_s[k] = w.speed_max;
+        }
         info.model_name = encode_text(self.model.name());
         for (j, name) in self.model.joint_names().enumerate() {
             info.joint_names[j] = encode_text(name);

@@ -162,7 +162,9 @@ impl Loop<'_> {
         }
         let connected = commands.publisher_count();
         let newly = connected.saturating_sub(self.peers_connected);
-        if connected < self.peers_connected {
+        // A commander that left (also one replaced by a new one between two housekeepings,
+        // which the count alone does not show) frees the sequence numbering.
+        if connected < self.peers_connected || wake.publishers_dropped > 0 {
             self.cycle.reset_command_sequence();
         }
         self.peers_connected = connected;

@@ -97,20 +97,67 @@ fn commands_go_stale_to_zero_feedforward_and_resume() {
             .iter()
             .any(|e| e.code == EventCode::CommandsStale.code())
     );
-    // A new commander may start again at sequence 1.
+    // The same commander resumes: its sequence outlives the pause (1 again is a duplicate,
+    // counted), and its next number resumes the output.
     cycle.clear_events();
     cycle.offer_command(&cmd(1), 3 * stale);
-    assert_eq!(cycle.step(3 * stale).mode, OutputMode::Feedforward);
+    assert_eq!(cycle.step(3 * stale).mode, OutputMode::SafeZero);
+    let duplicates = |c: &mut DisturbanceCycle| {
+        c.health(0).rejected_by_reason[CommandRejection::DuplicateSequence.code() as usize]
+    };
+    assert_eq!(duplicates(&mut cycle), 1);
+    cycle.offer_command(&cmd(2), 3 * stale + 1);
+    assert_eq!(cycle.step(3 * stale + 1).mode, OutputMode::Feedforward);
     assert!(
         cycle
             .events()
             .iter()
             .any(|e| e.code == EventCode::CommandsResumed.code())
     );
+    // Only a commander that leaves frees the numbering: a new one may start again at 1.
+    cycle.reset_command_sequence();
+    cycle.offer_command(&cmd(1), 3 * stale + 2);
+    assert_eq!(cycle.step(3 * stale + 2).mode, OutputMode::Feedforward);
+    assert_eq!(cycle.report().command_sequence, 1);
+    assert_eq!(duplicates(&mut cycle), 1);
     assert_eq!(
         cycle.health(0).rejected_by_reason[CommandRejection::OutOfOrderSequence.code() as usize],
         0
     );
+}
+
+#[test]
+fn a_command_whose_computation_overflows_is_counted_in_health() {
+    let model = edm_model::builtin::resolve("table2_three_link")
+        .unwrap()
+        .model;
+    let mut config = ServiceConfig::builtin().unwrap();
+    config.limits.check_velocity = false;
+    let mut cycle = DisturbanceCycle::new(model, &config, 0).unwrap();
+    // Finite, within every checked limit, but its rates square to infinity in the kernel.
+    let overflow =
+        JointCommand::new(1, 0, &[0.3, -0.4, 0.9], &[1e308, 0.0, 0.0], &[0.0; 3]).unwrap();
+    let mut failed_events = 0;
+    for k in 0..5 {
+        let mut c = overflow;
+        c.sequence = k + 1;
+        cycle.offer_command(&c, 1_000 + k);
+        assert_eq!(cycle.step(1_000 + k).mode, OutputMode::SafeZero);
+        failed_events += cycle
+            .events()
+            .iter()
+            .filter(|e| e.code == EventCode::ComputeFailed.code())
+            .count();
+        cycle.clear_events();
+    }
+    let h = *cycle.health(2_000);
+    assert_eq!(h.commands_accepted, 5);
+    assert_eq!(h.commands_failed, 5, "every failure counted");
+    assert_eq!(failed_events, 1, "while the event is rate-limited");
+    // A good command afterwards computes again and is not counted as failed.
+    cycle.offer_command(&cmd(6), 3_000);
+    assert_eq!(cycle.step(3_000).mode, OutputMode::Feedforward);
+    assert_eq!(cycle.health(3_000).commands_failed, 5);
 }
 
 #[test]

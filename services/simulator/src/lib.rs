@@ -5,6 +5,7 @@
 //! - [`runner`]: the process loop (ports, the two modes, housekeeping, shutdown);
 //! - [`events`]: rate-limited outgoing events and the simulator's `detail` codes;
 //! - [`stats`]: run statistics (`--stats-json`);
+//! - [`service_wheels`]: one wheel cluster per pipeline (the service's, or checked against it);
 //! - the lockstep loop waits with `edm_os::wait_readable` (`ppoll` on the stream listeners, no
 //!   allocation per wake-up).
 //!
@@ -15,8 +16,9 @@
 pub mod core;
 pub mod events;
 pub mod runner;
+pub mod service_wheels;
 pub mod stats;
 
 pub use crate::core::{CoreOptions, SimCore, TimeoutAction};
-pub use runner::{Mode, RunError, RunOptions, StartPolicy, run};
+pub use runner::{Mode, RunError, RunOptions, StartPolicy, WheelsCheck, run};
 pub use stats::RunSummary;

@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
 use edm_simulation::{ArmMode, ControlMode, Feedforward, SimConfig};
-use edm_simulator::{CoreOptions, Mode, RunOptions, StartPolicy, TimeoutAction, run};
+use edm_simulator::{
+    CoreOptions, Mode, RunOptions, StartPolicy, TimeoutAction, WheelsCheck, run, service_wheels,
+};
 
 /// The simulator: a free-floating spacecraft with a robot arm and reaction wheels
 /// (edm-simulation), driven over iceoryx2 shared memory by joint commands and the disturbance
@@ -47,9 +49,15 @@ struct Args {
     #[arg(long, value_enum)]
     arm: Option<ArmArg>,
     /// Override wheels.cluster: a built-in cluster (three_orthogonal, pyramid4) or a file of
-    /// `[[wheel]]` tables; must match the disturbance service's wheels.
+    /// `[[wheel]]` tables. With --feedforward external the wheels are the disturbance
+    /// service's: without --wheels (and no cluster in --config) edm-sim asks the service for
+    /// its cluster; with one, a cluster that differs from the service's is an error.
     #[arg(long)]
     wheels: Option<String>,
+    /// --feedforward external without a cluster of its own: how long to wait for the
+    /// disturbance service to answer with its wheels (ms).
+    #[arg(long, default_value_t = 10_000.0)]
+    service_timeout_ms: f64,
     /// Override integrator.step_s (s). In lockstep it must equal the commander's period.
     #[arg(long)]
     step: Option<f64>,
@@ -191,10 +199,70 @@ fn feedforward_name(c: &SimConfig) -> &'static str {
     }
 }
 
+/// True if the user chose the wheels: `--wheels`, or `wheels.cluster` / `[[wheels.wheel]]`
+/// in the `--config` file (the built-in default's cluster is no choice).
+fn wheels_chosen(args: &Args) -> anyhow::Result<bool> {
+    if args.wheels.is_some() {
+        return Ok(true);
+    }
+    let Some(path) = &args.config else {
+        return Ok(false);
+    };
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not TOML", path.display()))?;
+    Ok(table
+        .get("wheels")
+        .and_then(|w| w.as_table())
+        .is_some_and(|w| w.contains_key("cluster") || w.contains_key("wheel")))
+}
+
+/// The disturbance service's model info (its wheels), waiting for the service to start.
+fn ask_service(
+    args: &Args,
+    settings: &edm_ipc::IpcSettings,
+) -> anyhow::Result<edm_msgs::ModelInfoResponse> {
+    let timeout = std::time::Duration::from_nanos(milliseconds(
+        "service-timeout-ms",
+        args.service_timeout_ms,
+    )?);
+    let node = edm_ipc::IpcNode::create("edm-sim-query", settings)?;
+    let bus = edm_bus::Bus::new(&node, &args.pipeline.prefix)?;
+    let info = edm_bus::query_model_info(&bus, timeout);
+    drop(bus);
+    drop(node);
+    info.context(
+        "--feedforward external applies the disturbance service's wheel commands, so edm-sim \
+         takes the service's wheel cluster: start edm-disturbance with the same --prefix and \
+         domain, or choose the cluster with --wheels",
+    )
+}
+
 fn run_process(args: Args) -> anyhow::Result<()> {
     let model = edm_service::load_model(&args.model)?;
-    let config = sim_config(&args).context("the simulator config")?;
+    let mut config = sim_config(&args).context("the simulator config")?;
     let settings = args.pipeline.settings()?;
+    let mut wheels_label = service_wheels::config_cluster_name(&config);
+    let mut wheels_check = None;
+    if config.control.mode.has_wheels() && config.wheels.feedforward == Feedforward::External {
+        if wheels_chosen(&args)? {
+            // Checked against the service's once it answers (the loop asks).
+            wheels_check = Some(WheelsCheck {
+                name: wheels_label.clone(),
+                cluster: config.wheel_cluster_config()?,
+            });
+        } else {
+            let info = ask_service(&args, &settings);
+            if info.is_err() {
+                edm_process::release_domain(&settings);
+            }
+            let (name, wheels) = service_wheels::from_info(&info?)?;
+            service_wheels::adopt(&mut config, wheels);
+            wheels_label = format!("{name} (the disturbance service's)");
+        }
+    }
     let options = RunOptions {
         prefix: args.pipeline.prefix.clone(),
         mode: match args.mode {
@@ -217,14 +285,14 @@ fn run_process(args: Args) -> anyhow::Result<()> {
             StartArg::Now => StartPolicy::Now,
         },
         stats_json: args.stats_json.clone(),
+        wheels_check,
         ..RunOptions::default()
     };
     let wheels = if config.control.mode.has_wheels() {
         let cluster = config.wheel_cluster_config()?;
         let names: Vec<&str> = cluster.wheels.iter().map(|w| w.name.as_str()).collect();
         format!(
-            "{} ({} wheels: {})",
-            config.wheels.cluster.as_deref().unwrap_or("inline"),
+            "{wheels_label} ({} wheels: {})",
             names.len(),
             names.join(", ")
         )

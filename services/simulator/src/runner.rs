@@ -16,14 +16,18 @@ use std::collections::VecDeque;
 use std::path::PathBuf;
 
 use edm_ipc::{
-    IpcSettings, PublishError, ShutdownError, StreamPublisher, StreamReceiveError,
+    IpcSettings, PublishError, RpcClient, ShutdownError, StreamPublisher, StreamReceiveError,
     StreamSubscriber, shutdown_requested, shutdown_waker,
 };
 use edm_model::Model;
-use edm_msgs::{Event, EventCode, JointCommand, Severity, SimState, WheelCommand, WheelTelemetry};
+use edm_msgs::{
+    Event, EventCode, JointCommand, ModelInfoRequest, ModelInfoResponse, Severity, SimState,
+    WheelCommand, WheelTelemetry,
+};
 use edm_os::{PeriodicTimer, TimerError, now_ns};
 use edm_service::{ServiceLoop, Shell, ShellError};
 use edm_simulation::{SimConfig, SimError};
+use edm_wheels::WheelClusterConfig;
 use serde::Serialize;
 
 use crate::core::{CoreError, CoreOptions, SimCore};
@@ -99,7 +103,21 @@ pub struct RunOptions {
     pub dead_node_cleanup_interval_ns: u64,
     /// Write the run summary here at exit.
     pub stats_json: Option<PathBuf>,
+    /// The wheels were chosen here and take the service's wheel commands: compare them with
+    /// the disturbance service's once it answers (a difference ends the run).
+    pub wheels_check: Option<WheelsCheck>,
 }
+
+/// The simulator's own wheel cluster, to be compared with the disturbance service's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelsCheck {
+    /// Its name in messages (`pyramid4`, a file, `inline`).
+    pub name: String,
+    pub cluster: WheelClusterConfig,
+}
+
+/// How long the one wheel query may hold the loop.
+const WHEELS_QUERY_TIMEOUT: core::time::Duration = core::time::Duration::from_millis(500);
 
 impl Default for RunOptions {
     fn default() -> Self {
@@ -116,6 +134,7 @@ impl Default for RunOptions {
             housekeeping_interval_ns: 10_000_000,
             dead_node_cleanup_interval_ns: edm_service::DEFAULT_DEAD_NODE_CLEANUP_NS,
             stats_json: None,
+            wheels_check: None,
         }
     }
 }
@@ -148,6 +167,8 @@ pub enum RunError {
     Publish(#[from] PublishError),
     #[error("creating the statistics histograms")]
     Stats(#[source] hdrhistogram::CreationError),
+    #[error(transparent)]
+    Wheels(#[from] crate::service_wheels::WheelsError),
 }
 
 impl RunOptions {
@@ -185,6 +206,9 @@ struct Ports {
     /// Only when the simulation has wheels.
     telemetry: Option<StreamPublisher<WheelTelemetry>>,
     events: StreamPublisher<Event>,
+    /// Asks the disturbance service for its wheels until it answered once
+    /// ([`RunOptions::wheels_check`]).
+    model_info: Option<RpcClient<ModelInfoRequest, ModelInfoResponse>>,
 }
 
 struct Loop<'a> {
@@ -254,8 +278,9 @@ impl Loop<'_> {
             self.core.reset_sequence();
         }
         let connected = self.ports.joint.publisher_count();
-        if connected < self.joint_publishers {
-            // A commander left: the next one may start its sequence again.
+        if connected < self.joint_publishers || wake.publishers_dropped > 0 {
+            // A commander left (also one replaced between two housekeepings): the next one
+            // may start its sequence again. Nothing else resets it.
             self.core.reset_sequence();
         }
         self.joint_publishers = connected;
@@ -269,6 +294,35 @@ impl Loop<'_> {
             t.deliver_history()?;
         }
         self.ports.events.deliver_history()?;
+        self.check_wheels()
+    }
+
+    /// Once the disturbance service is up: its wheel cluster must be ours.
+    fn check_wheels(&mut self) -> Result<(), RunError> {
+        let (Some(client), Some(check)) = (&self.ports.model_info, &self.options.wheels_check)
+        else {
+            return Ok(());
+        };
+        if client.server_count() == 0 {
+            return Ok(());
+        }
+        match client.call(ModelInfoRequest { reserved: 0 }, WHEELS_QUERY_TIMEOUT) {
+            Ok(info) => {
+                crate::service_wheels::check(&check.name, &check.cluster, &info)?;
+                tracing::info!(
+                    "wheel cluster {} is the disturbance service's ({})",
+                    check.name,
+                    info.wheel_cluster()
+                );
+            }
+            Err(e) => tracing::warn!(
+                "could not ask the disturbance service for its wheels ({}); the cluster {} is \
+                 not checked",
+                edm_process::error_chain(&e),
+                check.name
+            ),
+        }
+        self.ports.model_info = None;
         Ok(())
     }
 
@@ -356,6 +410,11 @@ pub fn run(
                 None
             },
             events: bus.publisher()?,
+            model_info: if options.wheels_check.is_some() {
+                Some(bus.model_info_client()?)
+            } else {
+                None
+            },
         })
     })?;
     shell.start_janitor(options.dead_node_cleanup_interval_ns, |_| {})?;

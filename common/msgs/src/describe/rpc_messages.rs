@@ -49,6 +49,38 @@ pub fn model_info_response() -> MessageDesc {
                 .unit("rad/s^2 | m/s^2")
                 .count("dof")
                 .means("enforced acceleration limit (absolute value); +infinity where unlimited"),
+            field!(T, wheel_cluster).utf8().means(
+                "the wheel cluster the service commands: its file's stem (e.g. pyramid4) or \
+                 inline; a simulator takes its wheels from here",
+            ),
+            field!(T, wheel_names)
+                .utf8()
+                .count("wheel_count")
+                .means("wheel names in wheel-command order"),
+            field!(T, wheel_axis_b)
+                .frame("body")
+                .count("wheel_count")
+                .means("unit spin axis of each wheel"),
+            field!(T, wheel_rotor_inertia_kg_m2)
+                .unit("kg*m^2")
+                .count("wheel_count")
+                .means("rotor inertia about the spin axis"),
+            field!(T, wheel_torque_max_nm)
+                .unit("N*m")
+                .count("wheel_count")
+                .means("largest motor torque magnitude"),
+            field!(T, wheel_torque_min_nm)
+                .unit("N*m")
+                .count("wheel_count")
+                .means("commands below this magnitude are not executed; 0: none"),
+            field!(T, wheel_power_max_w)
+                .unit("W")
+                .count("wheel_count")
+                .means("largest mechanical power u*Omega the motor delivers"),
+            field!(T, wheel_speed_max_rad_s)
+                .unit("rad/s")
+                .count("wheel_count")
+                .means("largest rotor speed magnitude relative to the spacecraft"),
         ],
     )
 }

@@ -213,6 +213,10 @@ fn health() -> MessageDesc {
             field!(T, stale_cycles)
                 .means("cycles that found no fresh command within the stale timeout"),
             field!(T, stale_events).means("times commands went stale (transitions)"),
+            field!(T, commands_failed).means(
+                "accepted commands whose computation failed (non-finite result, e.g. rates \
+                 that overflow the kernel); the service kept the safe output for them",
+            ),
             field!(T, peers_seen).means("distinct commanders (publishers) seen since start"),
             field!(T, peers_connected).means("commanders connected now"),
             field!(T, pid).means("process id of the service"),

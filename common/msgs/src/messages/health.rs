@@ -41,7 +41,7 @@ impl Event {
 /// Health telemetry of a fixed-rate service.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("edm::Health::v1")]
+#[type_name("edm::Health::v2")]
 pub struct Health {
     pub stamp_ns: u64,
     /// Cycles run since start.
@@ -61,6 +61,9 @@ pub struct Health {
     pub stale_cycles: u64,
     /// Times commands went stale (transitions).
     pub stale_events: u64,
+    /// Accepted commands whose computation failed (a non-finite result, e.g. rates that
+    /// overflow the kernel): the service kept the safe output for them.
+    pub commands_failed: u64,
     /// Distinct commanders (publishers) seen since start.
     pub peers_seen: u32,
     /// Commanders connected now.
@@ -84,6 +87,7 @@ impl Health {
         rejected_by_reason: [0; 8],
         stale_cycles: 0,
         stale_events: 0,
+        commands_failed: 0,
         peers_seen: 0,
         peers_connected: 0,
         pid: 0,

@@ -31,12 +31,17 @@ fn layouts_are_what_peers_expect() {
     assert_eq!(size_of::<WheelCommand>(), 32 + 24 + 8 * W * 4 + W);
     assert_eq!(size_of::<SaturationWarning>(), 32);
     assert_eq!(size_of::<Event>(), 32);
-    assert_eq!(size_of::<Health>(), 8 * 17 + 16);
+    assert_eq!(size_of::<Health>(), 8 * 18 + 16);
     assert_eq!(
         size_of::<SimState>(),
         48 + 8 * (4 + 9) + 8 + 8 * (2 * J + 2 * W + 9)
     );
     assert_eq!(size_of::<WheelTelemetry>(), 16 + 16 * W);
+    let name = crate::NAME_BYTES;
+    assert_eq!(
+        size_of::<ModelInfoResponse>(),
+        24 + name * (1 + J) + 8 * 4 * J + name * (1 + W) + 8 * (3 + 5) * W
+    );
     for align in [
         align_of::<JointCommand>(),
         align_of::<DisturbanceReport>(),
