@@ -90,6 +90,29 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
             ),
         ),
         rule(
+            "iox2",
+            "Inspecting the pipeline with iceoryx2's CLI (iox2)",
+            format!(
+                "iox2 (crate iceoryx2-cli {v}: cargo install iceoryx2-cli --version {v}.0) has no \
+                 option or environment variable for its config: it reads config/iceoryx2.toml \
+                 below the working directory, then ~/.config/iceoryx2/iceoryx2.toml, then \
+                 /etc/iceoryx2/iceoryx2.toml, and otherwise iceoryx2's defaults (another \
+                 domain: it lists nothing). Run it from a directory that holds the pipeline's \
+                 config as config/iceoryx2.toml (from the repository root): mkdir -p \
+                 /tmp/edm-iox2/config && cp {cfg} \
+                 /tmp/edm-iox2/config/iceoryx2.toml && cd /tmp/edm-iox2 && iox2 service list \
+                 (likewise iox2 node list, iox2 service details edm/{ns}/health). For a domain \
+                 moved with {po} / {ro}, set global.prefix and global.root-path in that copy to \
+                 the same values. Listing and details only read the domain (no node is \
+                 created).",
+                v = ipc.version,
+                cfg = ipc.config_file,
+                ns = ipc.namespace_default,
+                po = ipc.prefix_option,
+                ro = ipc.root_path_option,
+            ),
+        ),
+        rule(
             "two_prefixes",
             "Two different prefixes",
             format!(
