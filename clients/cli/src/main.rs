@@ -15,6 +15,7 @@ mod plan_cmd;
 mod plan_output;
 mod plan_remote;
 mod render;
+mod service_model;
 mod sim_cmd;
 mod status_cmd;
 mod status_verdict;
