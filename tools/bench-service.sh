@@ -1,41 +1,56 @@
 #!/usr/bin/env bash
-# Runs edm-disturbance (release build) for DURATION seconds at 1 kHz and at 10 kHz, each time
-# with a commander streaming at the same rate, and prints the slip counts, the execution-time
-# distribution and the resident memory from the service's --stats-json.
-# Usage: tools/bench-service.sh [DURATION_S] [MODEL] [WAIT] [RT_PRIORITY]
-#        (default 60, arm7_large_spacecraft, waitset, 0 = ordinary scheduler; a priority 1-99
-#        runs the loop at SCHED_FIFO with its memory locked and needs CAP_SYS_NICE/CAP_IPC_LOCK)
+# Runs edm-disturbance (release build) for DURATION seconds at 1 kHz and at 10 kHz with each
+# loop wait, each time with a commander streaming at the same rate, and prints the slip
+# counts, the execution-time and wake-up distributions, the loop thread's CPU use and the
+# resident memory from the service's --stats-json (one table, one run).
+# Usage: tools/bench-service.sh [DURATION_S] [MODEL] [WAITS] [RT_PRIORITY] [RATES]
+#        (default 60, arm7_large_spacecraft, "waitset timerfd hybrid", 0 = ordinary scheduler,
+#        "1000 10000"; a priority 1-99 runs the loop at SCHED_FIFO with its memory locked and
+#        needs CAP_SYS_NICE/CAP_IPC_LOCK). Set EDM_BENCH_DEBUG=1 to use the debug binaries
+#        (CI smoke: a short DURATION, no timing asserted).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 duration="${1:-60}"
 model="${2:-arm7_large_spacecraft}"
-wait="${3:-waitset}"
+waits="${3:-waitset timerfd hybrid}"
 rt="${4:-0}"
-cargo build --release --quiet --bin edm-disturbance --bin edm
-bin=target/release
+rates="${5:-1000 10000}"
+if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
+  cargo build --quiet --bin edm-disturbance --bin edm
+  bin=target/debug
+else
+  cargo build --release --quiet --bin edm-disturbance --bin edm
+  bin=target/release
+fi
 out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
 export EDM_IPC_PREFIX="edmbench$$_"
 export EDM_IPC_ROOT="$out/ipc/"
 mkdir -p "$EDM_IPC_ROOT"
-printf '| rate | wait (rt priority) | cycles | slips | exec p50 / p99 / p99.9 / max (µs) | wake late p50 / p99 (µs) | RSS first / max / last (MiB) |\n'
-printf '|---|---|---|---|---|---|---|\n'
-for rate in 1000 10000; do
-  stats="$out/stats-$rate.json"
-  "$bin/edm-disturbance" --model "$model" --prefix bench --rate "$rate" --wait "$wait" --rt-priority "$rt" --stats-json "$stats" 2>"$out/svc-$rate.log" &
-  svc=$!
-  sleep 1
-  "$bin/edm" command --prefix bench --model "$model" --demo sine --rate "$rate" --duration "$duration" 2>"$out/cmd-$rate.log"
-  kill -TERM "$svc"
-  wait "$svc"
-  python3 - "$stats" "$rate" "$wait ($rt)" <<'PY'
+printf '| rate | wait (rt priority) | cycles | slips | exec p50 / p99 / p99.9 / max (µs) | wake late p50 / p99 / p99.9 (µs) | loop CPU | hybrid margin last (µs), spin p50 / p99 (µs) | RSS first / max / last (MiB) |\n'
+printf '|---|---|---:|---:|---|---|---:|---|---|\n'
+for rate in $rates; do
+  for wait in $waits; do
+    stats="$out/stats-$rate-$wait.json"
+    "$bin/edm-disturbance" --model "$model" --prefix bench --rate "$rate" --wait "$wait" --rt-priority "$rt" --stats-json "$stats" 2>"$out/svc.log" &
+    svc=$!
+    sleep 1
+    "$bin/edm" command --prefix bench --model "$model" --demo sine --rate "$rate" --duration "$duration" 2>"$out/cmd.log"
+    kill -TERM "$svc"
+    wait "$svc"
+    python3 - "$stats" "$rate" "$wait ($rt)" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
-e, w, r = s["exec_ns"], s["wake_late_ns"], s["rss_kib"]
+e, w, r, c = s["exec_ns"], s["wake_late_ns"], s["rss_kib"], s["loop_cpu"]
 us = lambda x: f"{x/1000:.1f}"
 mib = lambda x: f"{x/1024:.1f}"
-print(f"| {int(sys.argv[2])/1000:g} kHz | {sys.argv[3]} | {s['cycles']} | {s['cycle_slips']} | "
-      f"{us(e['p50'])} / {us(e['p99'])} / {us(e['p999'])} / {us(e['max'])} | {us(w['p50'])} / {us(w['p99'])} | "
-      f"{mib(r['first'])} / {mib(r['max'])} / {mib(r['last'])} |")
+h = s.get("hybrid")
+hy = f"{us(h['margin_ns']['last'])}, {us(h['spin_ns']['p50'])} / {us(h['spin_ns']['p99'])}" if h else "—"
+slips = s["cycle_slips"]
+periods = s["cycles"] + slips
+print(f"| {int(sys.argv[2])/1000:g} kHz | {sys.argv[3]} | {s['cycles']} | {slips} ({100*slips/max(periods,1):.3f} %) | "
+      f"{us(e['p50'])} / {us(e['p99'])} / {us(e['p999'])} / {us(e['max'])} | {us(w['p50'])} / {us(w['p99'])} / {us(w['p999'])} | "
+      f"{100*c['fraction']:.1f} % | {hy} | {mib(r['first'])} / {mib(r['max'])} / {mib(r['last'])} |")
 PY
+  done
 done
-rm -rf "$out"

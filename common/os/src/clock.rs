@@ -27,6 +27,20 @@ pub fn now_ns() -> u64 {
     timespec_to_ns(&ts)
 }
 
+/// CPU time (ns) the calling thread has used so far (`CLOCK_THREAD_CPUTIME_ID`): what a
+/// loop costs, spinning included, is the difference of two readings over the wall time
+/// between them. Never allocates, never blocks.
+pub fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the thread CPU clock always exists on
+    // Linux, so the call only writes `ts`.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    timespec_to_ns(&ts)
+}
+
 /// Sleeps until the absolute `CLOCK_MONOTONIC` time `deadline_ns` (nanoseconds), without
 /// drift from the time it takes to compute the deadline. Returns at once if it has passed.
 ///
@@ -76,6 +90,22 @@ mod tests {
         let b = now_ns();
         assert!(b >= a);
         assert!(a > 0);
+    }
+
+    /// Spinning costs CPU time, sleeping does not: the thread clock advances by at least
+    /// the wall time spun, and by less than the wall time slept.
+    #[test]
+    fn thread_cpu_time_counts_spinning_not_sleeping() {
+        let (c0, w0) = (thread_cpu_ns(), now_ns());
+        while now_ns() < w0 + 3_000_000 {
+            std::hint::spin_loop();
+        }
+        let (c1, w1) = (thread_cpu_ns(), now_ns());
+        assert!(c1 > c0);
+        assert!(c1 - c0 <= w1 - w0 + 1_000_000, "CPU time beyond wall time");
+        sleep_until_ns(now_ns() + 20_000_000).unwrap();
+        let c2 = thread_cpu_ns();
+        assert!(c2 - c1 < 20_000_000, "a sleep is not CPU time");
     }
 
     #[test]

@@ -4,18 +4,22 @@
 //!   [`sleep_until_ns`]);
 //! - [`timer`]: a nanosecond timerfd ([`PeriodicTimer`]) that counts missed periods and
 //!   attaches to an iceoryx2 WaitSet;
+//! - [`hybrid`]: the hybrid period wait ([`HybridTimer`]): sleep on a timerfd until a
+//!   margin before the deadline, spin the rest, the margin from the measured lateness;
 //! - [`realtime`]: `SCHED_FIFO` and `mlockall` for a loop thread ([`enter_realtime`]);
 //! - [`wait`]: waiting on a few file descriptors with a nanosecond timeout, one `ppoll(2)`.
 //!
 //! Nothing here allocates or locks on the per-cycle path (`now_ns`, `PeriodicTimer::read` /
-//! `wait`, `wait_readable`).
+//! `wait`, `HybridTimer::wait`, `wait_readable`).
 
 pub mod clock;
+pub mod hybrid;
 pub mod realtime;
 pub mod timer;
 pub mod wait;
 
-pub use clock::{SleepError, now_ns, sleep_until_ns};
+pub use clock::{SleepError, now_ns, sleep_until_ns, thread_cpu_ns};
+pub use hybrid::{HybridError, HybridSettings, HybridTimer, HybridWake, MarginEstimator};
 pub use realtime::{Realtime, RealtimeError, enter_realtime};
 pub use timer::{Expirations, PeriodicTimer, TimerError};
 pub use wait::{MAX_FDS, WaitError, Woke, raw_fd, wait_readable};

@@ -75,6 +75,25 @@ impl PeriodicTimer {
         if period_ns == 0 {
             return Err(TimerError::ZeroPeriod);
         }
+        let timer = Self::create(period_ns, first_expiry_ns)?;
+        // An all-zero it_value would disarm the timer; 1 ns is "already due".
+        timer.set(first_expiry_ns.max(1), period_ns)?;
+        Ok(timer)
+    }
+
+    /// A disarmed one-shot timer (period 0), armed later by [`PeriodicTimer::arm_once_at`]:
+    /// the sleep half of [`crate::HybridTimer`].
+    pub(crate) fn one_shot_disarmed() -> Result<Self, TimerError> {
+        Self::create(0, 0)
+    }
+
+    /// (Re-)arms the timer to expire once at the absolute `CLOCK_MONOTONIC` time
+    /// `expiry_ns` (no period), clearing any expiration not yet read. One syscall.
+    pub(crate) fn arm_once_at(&self, expiry_ns: u64) -> Result<(), TimerError> {
+        self.set(expiry_ns.max(1), 0)
+    }
+
+    fn create(period_ns: u64, first_expiry_ns: u64) -> Result<Self, TimerError> {
         // SAFETY: plain syscall without pointers.
         let raw = unsafe {
             libc::timerfd_create(
@@ -86,25 +105,33 @@ impl PeriodicTimer {
             return Err(TimerError::Create(errno()));
         }
         let fd = FileDescriptor::new(raw).ok_or(TimerError::Create(libc::EBADF))?;
-        let spec = libc::itimerspec {
-            it_interval: ns_to_timespec(period_ns),
-            // An all-zero it_value would disarm the timer; 1 ns is "already due".
-            it_value: ns_to_timespec(first_expiry_ns.max(1)),
-        };
-        // SAFETY: `raw` is the timerfd just created and owned by `fd`; `spec` is a valid
-        // itimerspec; the old-value pointer may be null.
-        let rc = unsafe {
-            libc::timerfd_settime(raw, libc::TFD_TIMER_ABSTIME, &spec, core::ptr::null_mut())
-        };
-        if rc < 0 {
-            return Err(TimerError::Arm(errno()));
-        }
         Ok(Self {
             fd,
             raw,
             period_ns,
             first_expiry_ns,
         })
+    }
+
+    fn set(&self, expiry_ns: u64, period_ns: u64) -> Result<(), TimerError> {
+        let spec = libc::itimerspec {
+            it_interval: ns_to_timespec(period_ns),
+            it_value: ns_to_timespec(expiry_ns),
+        };
+        // SAFETY: `raw` is our open timerfd (owned by `fd`); `spec` is a valid itimerspec;
+        // the old-value pointer may be null.
+        let rc = unsafe {
+            libc::timerfd_settime(
+                self.raw,
+                libc::TFD_TIMER_ABSTIME,
+                &spec,
+                core::ptr::null_mut(),
+            )
+        };
+        if rc < 0 {
+            return Err(TimerError::Arm(errno()));
+        }
+        Ok(())
     }
 
     /// The period in nanoseconds.

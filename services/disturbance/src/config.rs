@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use edm_os::HybridSettings;
 use edm_wheels::cluster::WheelConfig;
 use edm_wheels::{ClusterError, WheelCluster, WheelClusterConfig};
 use serde::Deserialize;
@@ -35,6 +36,9 @@ pub enum LoopMode {
 pub enum WaitStrategy {
     Waitset,
     Timerfd,
+    /// Sleep on a timerfd until a margin before the deadline, spin the rest
+    /// ([`edm_os::HybridTimer`]).
+    Hybrid,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -50,6 +54,8 @@ struct LoopFile {
     dead_node_cleanup_interval_ms: f64,
     realtime_priority: i32,
     lock_memory: bool,
+    hybrid_quantile: f64,
+    hybrid_max_spin_fraction: f64,
 }
 
 impl Default for LoopFile {
@@ -65,6 +71,8 @@ impl Default for LoopFile {
             dead_node_cleanup_interval_ms: 250.0,
             realtime_priority: 0,
             lock_memory: true,
+            hybrid_quantile: HybridSettings::default().quantile,
+            hybrid_max_spin_fraction: HybridSettings::default().max_spin_fraction,
         }
     }
 }
@@ -177,6 +185,8 @@ pub struct LoopSettings {
     pub realtime_priority: Option<i32>,
     /// With a real-time priority: lock the process's memory (`mlockall`).
     pub lock_memory: bool,
+    /// `wait = "hybrid"`: how the spin margin is chosen.
+    pub hybrid: HybridSettings,
 }
 
 /// Validated limit-checking settings (the `[limits]` table), shared with the simulator.
@@ -294,7 +304,26 @@ impl ServiceConfig {
                 }
             },
             lock_memory: l.lock_memory,
+            hybrid: HybridSettings {
+                quantile: l.hybrid_quantile,
+                max_spin_fraction: l.hybrid_max_spin_fraction,
+                ..HybridSettings::default()
+            },
         };
+        if !(l.hybrid_quantile > 0.0 && l.hybrid_quantile < 1.0) {
+            return Err(invalid(
+                "loop.hybrid_quantile",
+                l.hybrid_quantile,
+                "must be in (0, 1)",
+            ));
+        }
+        if !(l.hybrid_max_spin_fraction > 0.0 && l.hybrid_max_spin_fraction <= 1.0) {
+            return Err(invalid(
+                "loop.hybrid_max_spin_fraction",
+                l.hybrid_max_spin_fraction,
+                "must be in (0, 1]",
+            ));
+        }
 
         for (key, v) in [
             (

@@ -33,7 +33,7 @@ struct Args {
     /// Override the loop mode: timer, on-command or busy-poll.
     #[arg(long)]
     mode: Option<String>,
-    /// Override the timer wait: waitset or timerfd.
+    /// Override the timer wait: waitset, timerfd or hybrid (sleep, then spin to the deadline).
     #[arg(long)]
     wait: Option<String>,
     /// Run the loop thread at this SCHED_FIFO priority (1-99; 0: off) with the process's
@@ -106,7 +106,8 @@ fn override_config(config: &mut ServiceConfig, args: &Args) -> anyhow::Result<()
         l.wait = match wait.as_str() {
             "waitset" => edm_disturbance::config::WaitStrategy::Waitset,
             "timerfd" => edm_disturbance::config::WaitStrategy::Timerfd,
-            other => anyhow::bail!("--wait {other}: expected waitset or timerfd"),
+            "hybrid" => edm_disturbance::config::WaitStrategy::Hybrid,
+            other => anyhow::bail!("--wait {other}: expected waitset, timerfd or hybrid"),
         };
     }
     Ok(())

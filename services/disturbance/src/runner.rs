@@ -21,12 +21,12 @@ use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
     SaturationWarning, Severity, WheelCommand, WheelTelemetry,
 };
-use edm_os::{PeriodicTimer, TimerError, now_ns};
+use edm_os::{HybridTimer, PeriodicTimer, TimerError, now_ns, thread_cpu_ns};
 use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 
 use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
 use crate::cycle::{CycleError, DisturbanceCycle};
-use crate::stats::{RssSummary, RunStats, StatsSummary, resident_kib};
+use crate::stats::{CpuUse, RssSummary, RunFacts, RunStats, StatsSummary, resident_kib};
 use edm_msgs::Occurrence;
 
 /// What went wrong while running (each error once, with what it concerns).
@@ -38,6 +38,8 @@ pub enum ServiceError {
     Cycle(#[from] CycleError),
     #[error("the loop timer")]
     Timer(#[from] TimerError),
+    #[error("the hybrid loop wait")]
+    Hybrid(#[from] edm_os::HybridError),
     #[error("receiving")]
     Receive(#[from] StreamReceiveError),
     #[error("publishing")]
@@ -102,6 +104,8 @@ struct Loop<'a> {
     peers_connected: usize,
     next_housekeeping_ns: u64,
     next_health_ns: u64,
+    /// The hybrid wait's margin cap (ns), once that wait runs.
+    hybrid_cap_ns: Option<u64>,
 }
 
 impl Loop<'_> {
@@ -244,29 +248,38 @@ pub fn run(
         peers_connected: 0,
         next_housekeeping_ns: 0,
         next_health_ns: 0,
+        hybrid_cap_ns: None,
     };
     edm_service::announce_start(&mut state, start, config.loop_settings.period_ns as f64);
     state.housekeeping(&commands, start)?;
     tracing::info!(prefix = %options.prefix, "edm-disturbance running ({} joints)", state.cycle.model().dof());
 
+    let (cpu0, wall0) = (thread_cpu_ns(), now_ns());
     let result = match config.loop_settings.mode {
         LoopMode::Timer => match config.loop_settings.wait {
             WaitStrategy::Waitset => timer_waitset(&mut state, &commands),
             WaitStrategy::Timerfd => timer_direct(&mut state, &commands),
+            WaitStrategy::Hybrid => timer_hybrid(&mut state, &commands),
         },
         LoopMode::OnCommand => on_command(&mut state, &commands),
         LoopMode::BusyPoll => busy_poll(&mut state, &commands),
     };
+    let loop_cpu = CpuUse::new(
+        thread_cpu_ns().saturating_sub(cpu0),
+        now_ns().saturating_sub(wall0),
+    );
     let end = edm_service::shut_down(&mut state, result)?;
     let health = *state.cycle.health(end);
     let rss = rss.lock().map(|r| *r).unwrap_or_default();
-    let summary = state.stats.summary(
-        config.loop_settings.period_ns,
-        (end - start) as f64 * 1e-9,
-        health.commands_accepted,
-        health.rejected(),
+    let summary = state.stats.summary(RunFacts {
+        period_ns: config.loop_settings.period_ns,
+        duration_s: (end - start) as f64 * 1e-9,
+        accepted: health.commands_accepted,
+        rejected: health.rejected(),
         rss,
-    );
+        loop_cpu,
+        hybrid_cap_ns: state.hybrid_cap_ns,
+    });
     edm_service::write_stats_json(options.stats_json.as_deref(), &summary)?;
     Ok(summary)
 }
@@ -307,14 +320,15 @@ impl Grid {
     }
 }
 
+/// One timer-mode cycle: `count` periods ended since the last one, the newest `late_ns`
+/// ago.
 fn timer_tick(
     state: &mut Loop<'_>,
     commands: &StreamSubscriber<JointCommand>,
-    grid: &mut Grid,
     count: u64,
+    late_ns: u64,
 ) -> Result<(), ServiceError> {
-    let late = grid.advance(count, now_ns());
-    state.stats.record_wake_late(late);
+    state.stats.record_wake_late(late_ns);
     state.run_cycle(commands, count.saturating_sub(1))?;
     state.housekeeping(commands, now_ns()).map(|_| ())
 }
@@ -337,7 +351,10 @@ fn timer_waitset(
                     .read()
                     .map_err(ServiceError::from)
                     .and_then(|e| match e {
-                        Some(e) => timer_tick(state, commands, &mut grid, e.count),
+                        Some(e) => {
+                            let late = grid.advance(e.count, now_ns());
+                            timer_tick(state, commands, e.count, late)
+                        }
                         None => Ok(()),
                     });
                 if let Err(e) = outcome {
@@ -361,7 +378,32 @@ fn timer_direct(
     let mut grid = Grid::new(&timer);
     while !shutdown_requested() {
         match timer.wait() {
-            Ok(e) => timer_tick(state, commands, &mut grid, e.count)?,
+            Ok(e) => {
+                let late = grid.advance(e.count, now_ns());
+                timer_tick(state, commands, e.count, late)?;
+            }
+            Err(TimerError::Interrupted) => continue,
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(())
+}
+
+/// Timer mode, hybrid wait: sleep on a timerfd until the margin before each deadline, spin
+/// the rest ([`HybridTimer`]); each wait's split into sleep and spin goes into the stats.
+fn timer_hybrid(
+    state: &mut Loop<'_>,
+    commands: &StreamSubscriber<JointCommand>,
+) -> Result<(), ServiceError> {
+    let l = &state.config.loop_settings;
+    let mut timer = HybridTimer::new(l.period_ns, l.hybrid)?;
+    state.hybrid_cap_ns = Some(timer.max_margin_ns());
+    while !shutdown_requested() {
+        match timer.wait() {
+            Ok(w) => {
+                state.stats.record_hybrid(&w);
+                timer_tick(state, commands, w.count, w.late_ns)?;
+            }
             Err(TimerError::Interrupted) => continue,
             Err(e) => return Err(e.into()),
         }

@@ -10,8 +10,76 @@ use serde::Serialize;
 pub struct RunStats {
     exec_ns: Histogram<u64>,
     wake_late_ns: Histogram<u64>,
+    spin_ns: Histogram<u64>,
+    sleep_late_ns: Histogram<u64>,
     pub cycles: u64,
     pub slips: u64,
+    /// Hybrid wait: wake-ups that slept before spinning.
+    pub sleeps: u64,
+    /// Hybrid wait: the margin (ns) of the first and the last wait, and its range.
+    pub margin_ns: MarginRange,
+}
+
+/// The hybrid wait's margin over a run (ns).
+#[derive(Debug, Clone, Copy, Serialize, Default, PartialEq, Eq)]
+pub struct MarginRange {
+    pub first: u64,
+    pub min: u64,
+    pub max: u64,
+    pub last: u64,
+}
+
+impl MarginRange {
+    fn record(&mut self, ns: u64, first: bool) {
+        if first {
+            *self = MarginRange {
+                first: ns,
+                min: ns,
+                max: ns,
+                last: ns,
+            };
+        }
+        self.min = self.min.min(ns);
+        self.max = self.max.max(ns);
+        self.last = ns;
+    }
+}
+
+/// What the loop thread cost: its CPU time over the wall time of the loop (1.0 = a whole
+/// core; spinning counts, sleeping does not).
+#[derive(Debug, Clone, Copy, Serialize, Default, PartialEq)]
+pub struct CpuUse {
+    pub cpu_ns: u64,
+    pub wall_ns: u64,
+    pub fraction: f64,
+}
+
+impl CpuUse {
+    pub fn new(cpu_ns: u64, wall_ns: u64) -> CpuUse {
+        CpuUse {
+            cpu_ns,
+            wall_ns,
+            fraction: if wall_ns == 0 {
+                0.0
+            } else {
+                cpu_ns as f64 / wall_ns as f64
+            },
+        }
+    }
+}
+
+/// `wait = "hybrid"`: how the waits split into sleeping and spinning.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct HybridSummary {
+    /// Waits that slept before spinning (the others found less than the margin left).
+    pub sleeps: u64,
+    /// How late each sleep woke after its target (deadline − margin).
+    pub sleep_late_ns: Percentiles,
+    /// The spin after each wait's sleep, until the deadline.
+    pub spin_ns: Percentiles,
+    pub margin_ns: MarginRange,
+    /// The cap on the margin (`hybrid_max_spin_fraction` × period).
+    pub max_margin_ns: u64,
 }
 
 /// The summary written at exit (`--stats-json`).
@@ -22,8 +90,14 @@ pub struct StatsSummary {
     pub period_ns: u64,
     pub duration_s: f64,
     pub exec_ns: Percentiles,
-    /// Timer mode: how late the loop woke after each period's nominal end.
+    /// Timer mode: how late the loop woke after each period's nominal end (one entry per
+    /// cycle: its `count` equals `cycles`).
     pub wake_late_ns: Percentiles,
+    /// The loop thread's CPU use over the loop (every mode).
+    pub loop_cpu: CpuUse,
+    /// `wait = "hybrid"` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hybrid: Option<HybridSummary>,
     pub commands_accepted: u64,
     pub commands_rejected: u64,
     pub rss_kib: RssSummary,
@@ -58,8 +132,12 @@ impl RunStats {
         Ok(RunStats {
             exec_ns: Histogram::new_with_bounds(1, 10_000_000_000, 3)?,
             wake_late_ns: Histogram::new_with_bounds(1, 10_000_000_000, 3)?,
+            spin_ns: Histogram::new_with_bounds(1, 10_000_000_000, 3)?,
+            sleep_late_ns: Histogram::new_with_bounds(1, 10_000_000_000, 3)?,
             cycles: 0,
             slips: 0,
+            sleeps: 0,
+            margin_ns: MarginRange::default(),
         })
     }
 
@@ -71,14 +149,28 @@ impl RunStats {
         self.wake_late_ns.saturating_record(ns.max(1));
     }
 
-    pub fn summary(
-        &self,
-        period_ns: u64,
-        duration_s: f64,
-        accepted: u64,
-        rejected: u64,
-        rss: RssSummary,
-    ) -> StatsSummary {
+    /// One hybrid wait (no allocation).
+    pub fn record_hybrid(&mut self, w: &edm_os::HybridWake) {
+        let first = self.spin_ns.is_empty();
+        self.spin_ns.saturating_record(w.spun_ns.max(1));
+        if w.slept {
+            self.sleeps += 1;
+            self.sleep_late_ns.saturating_record(w.sleep_late_ns.max(1));
+        }
+        self.margin_ns.record(w.margin_ns, first);
+    }
+
+    /// The summary; `hybrid_cap_ns` is `Some(max margin)` when the hybrid wait ran.
+    pub fn summary(&self, run: RunFacts) -> StatsSummary {
+        let RunFacts {
+            period_ns,
+            duration_s,
+            accepted,
+            rejected,
+            rss,
+            loop_cpu,
+            hybrid_cap_ns,
+        } = run;
         StatsSummary {
             cycles: self.cycles,
             cycle_slips: self.slips,
@@ -89,8 +181,28 @@ impl RunStats {
             commands_accepted: accepted,
             commands_rejected: rejected,
             rss_kib: rss,
+            loop_cpu,
+            hybrid: hybrid_cap_ns.map(|cap| HybridSummary {
+                sleeps: self.sleeps,
+                sleep_late_ns: Percentiles::of(&self.sleep_late_ns),
+                spin_ns: Percentiles::of(&self.spin_ns),
+                margin_ns: self.margin_ns,
+                max_margin_ns: cap,
+            }),
         }
     }
+}
+
+/// What the summary needs beside the histograms.
+#[derive(Debug, Clone, Copy)]
+pub struct RunFacts {
+    pub period_ns: u64,
+    pub duration_s: f64,
+    pub accepted: u64,
+    pub rejected: u64,
+    pub rss: RssSummary,
+    pub loop_cpu: CpuUse,
+    pub hybrid_cap_ns: Option<u64>,
 }
 
 /// This process's resident set size (KiB), from `/proc/self/statm`.
