@@ -1,34 +1,46 @@
 #!/usr/bin/env bash
-# Command-to-report latency of edm-disturbance (release build) in each loop mode: a
-# commander (`edm bench latency`) publishes stamped joint commands at RATE Hz for DURATION s
-# and times each until the matching disturbance report arrives over iceoryx2.
-# Usage: tools/bench-latency.sh [DURATION_S] [MODEL] [RATE]   (default 20, arm7_large_spacecraft, 1000)
-# Prints one table row per mode. Runs in its own iceoryx2 domain and removes it afterwards.
+# Command → report latency, iceoryx2 against the socket baseline, in one run:
+# `edm bench latency --transport both` (it starts the real edm-disturbance and the same
+# cycle behind a Unix datagram socket itself, one after the other) for event and poll mode,
+# at 1 kHz and back to back, SAMPLES commands each.
+# Usage: tools/bench-latency.sh [SAMPLES] [MODEL] [PIN]   (default 100000, arm7_large_spacecraft, 0,1)
+# Set EDM_BENCH_DEBUG=1 to use the debug binaries (CI smoke: a few hundred samples, no timing
+# asserted). Runs in its own iceoryx2 domain and removes it afterwards.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-duration="${1:-20}"
+samples="${1:-100000}"
 model="${2:-arm7_large_spacecraft}"
-rate="${3:-1000}"
-cargo build --release --quiet --bin edm-disturbance --bin edm
-bin=target/release
+pin="${3:-0,1}"
+if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
+  cargo build --quiet --bin edm-disturbance --bin edm
+  bin=target/debug
+else
+  cargo build --release --quiet --bin edm-disturbance --bin edm
+  bin=target/release
+fi
 out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
 export EDM_IPC_PREFIX="edmlat$$_"
 export EDM_IPC_ROOT="$out/ipc/"
 mkdir -p "$EDM_IPC_ROOT"
-printf '| mode | sent / received | p50 / p90 / p99 / p99.9 / max (µs) |\n|---|---:|---|\n'
-for mode in on-command busy-poll timer; do
-  "$bin/edm-disturbance" --model "$model" --prefix lat --mode "$mode" 2>"$out/svc-$mode.log" &
-  svc=$!
-  sleep 1
-  "$bin/edm" bench latency --prefix lat --model "$model" --rate "$rate" --duration "$duration" \
-    --format json >"$out/lat-$mode.json"
-  kill -TERM "$svc"
-  wait "$svc"
-  python3 - "$out/lat-$mode.json" "$mode" <<'PY'
+printf '| mode | rate | transport | received / sent | min / p50 / p90 / p99 / p99.9 / max (µs) | to service / compute / back p50 (µs) |\n|---|---|---|---:|---|---|\n'
+for mode in poll event; do
+  for rate in 1000 0; do
+    json="$out/lat-$mode-$rate.json"
+    "$bin/edm" bench latency --transport both --mode "$mode" --rate "$rate" --samples "$samples" \
+      --warmup $((samples / 100 + 10)) --model "$model" --pin "$pin" --format json >"$json"
+    python3 - "$json" "$mode" "$rate" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
-l = s["latency_us"]
-print(f"| {sys.argv[2]} | {s['sent']} / {s['received']} | " + " / ".join(f"{l[k]:.1f}" for k in ("p50", "p90", "p99", "p999", "max")) + " |")
+rate = "back to back" if float(sys.argv[3]) == 0 else f"{float(sys.argv[3])/1000:g} kHz"
+for t in ("iceoryx2", "uds"):
+    l, p = s[t]["latency_us"], s[t]["parts_us"]
+    print(f"| {sys.argv[2]} | {rate} | {t} | {s[t]['received']} / {s[t]['sent']} | "
+          + " / ".join(f"{l[k]:.1f}" for k in ("min", "p50", "p90", "p99", "p999", "max"))
+          + " | " + " / ".join(f"{p[k]['p50']:.1f}" for k in ("to_service", "compute", "back")) + " |")
+r = s["ratio_uds_over_iceoryx2"]
+print(f"| {sys.argv[2]} | {rate} | **uds / iceoryx2** | | "
+      + " / ".join(f"{r[k]:.2f}×" for k in ("min", "p50", "p90", "p99", "p999", "max")) + " | |")
 PY
+  done
 done
-rm -rf "$out"

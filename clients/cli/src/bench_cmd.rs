@@ -24,9 +24,17 @@ pub(crate) enum BenchCommand {
     /// tails. Build with --release for meaningful numbers; a few hundred iterations make a
     /// smoke run.
     Kernel(KernelArgs),
-    /// Command-to-report latency of a running disturbance service (start it first, e.g.
-    /// `edm-disturbance --prefix bench --mode on-command`).
+    /// Command-to-report latency: of a running disturbance service (`--transport iceoryx2`,
+    /// start it first, e.g. `edm-disturbance --prefix bench --mode on-command`), of the
+    /// socket baseline (`uds`), or both side by side.
+    ///
+    /// `--transport both` starts the two services it compares (the real edm-disturbance over
+    /// iceoryx2, and the same cycle behind a Unix datagram socket in a child process), one
+    /// after the other, and prints the ratio per percentile.
     Latency(crate::bench_latency::LatencyArgs),
+    /// The socket baseline's server (started by `edm bench latency`).
+    #[command(hide = true)]
+    UdsServe(crate::bench_latency::uds::UdsServeArgs),
 }
 
 #[derive(Debug, Args)]
@@ -47,6 +55,7 @@ pub(crate) fn run(command: BenchCommand) -> anyhow::Result<()> {
     match command {
         BenchCommand::Kernel(a) => kernel(&a),
         BenchCommand::Latency(a) => crate::bench_latency::run(a),
+        BenchCommand::UdsServe(a) => crate::bench_latency::uds::serve(a),
     }
 }
 

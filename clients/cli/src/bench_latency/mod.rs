@@ -1,128 +1,377 @@
-//! `edm bench latency`: command-to-report latency of a running disturbance service.
+//! `edm bench latency`: command → report latency of the disturbance service over iceoryx2,
+//! beside the same cycle behind Unix datagram sockets.
+//!
+//! One commander ([`drive`]) for both transports: stamp a command, send it, wait for its
+//! report (blocking in `event` mode, spinning in `poll` mode), record `held − stamp`, then
+//! sleep (never spin) until the next send at `--rate` (0: at once). Each report also
+//! carries when the service started and finished computing, so every sample splits into
+//! *to the service* (send, the service's wake-up, its input handling), *compute* and *back*
+//! (the report's send, the commander's wake-up and read).
 
-use clap::Args;
+mod children;
+mod link;
+mod model;
+mod output;
+pub(crate) mod uds;
+
+use std::os::unix::net::UnixDatagram;
+use std::path::Path;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
 use edm_bus::Bus;
-use edm_ipc::{IpcNode, shutdown_requested};
-use edm_msgs::{DisturbanceReport, JointCommand};
+use edm_ipc::{IpcNode, IpcSettings, shutdown_requested};
+use edm_msgs::JointCommand;
 use edm_os::{PeriodicTimer, TimerError, now_ns};
 use hdrhistogram::Histogram;
-use serde_json::json;
 
 use crate::Format;
 use crate::ipc_args::PipelineArgs;
+use children::{Service, pin_current, sibling};
+use link::{IceoryxLink, Link, UdsLink};
+
+/// Which transport(s) to measure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Transport {
+    /// A running `edm-disturbance` on `--prefix` (or, with `both`, one started here).
+    Iceoryx2,
+    /// The baseline: the same cycle behind a Unix datagram socket, in a child process.
+    Uds,
+    /// Both, each started here and stopped afterwards, one after the other.
+    Both,
+}
+
+/// How both ends wait.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Mode {
+    /// Block: the service in on-command mode (WaitSet on the command event) / a blocking
+    /// `recv`; the commander blocks on the report's event / `recv`.
+    Event,
+    /// Spin: the service in busy-poll mode / a non-blocking `recv` loop; the commander spins
+    /// on the report queue / socket until its report is there.
+    Poll,
+}
+
+impl Mode {
+    fn name(self) -> &'static str {
+        match self {
+            Mode::Event => "event",
+            Mode::Poll => "poll",
+        }
+    }
+}
 
 #[derive(Debug, Args)]
 pub(crate) struct LatencyArgs {
     #[command(flatten)]
     pipeline: PipelineArgs,
-    /// The service's model (to build valid commands).
-    #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
-    model: String,
-    /// Commands per second.
+    #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
+    transport: Transport,
+    #[arg(long, value_enum, default_value_t = Mode::Event)]
+    mode: Mode,
+    /// Pin the commander to the first CPU and the services it starts to the second
+    /// (`--pin 0,1`). A running service (`--transport iceoryx2`) is not moved.
+    #[arg(long)]
+    pin: Option<String>,
+    /// Commands per second; 0 = back to back (the next as soon as the report is held).
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
-    /// Seconds to measure (after one second of warm-up).
-    #[arg(long, default_value_t = 10.0)]
-    duration: f64,
+    /// Measured commands per transport (after the warm-up).
+    #[arg(long, default_value_t = 100_000)]
+    samples: u64,
+    /// Unmeasured commands first.
+    #[arg(long, default_value_t = 1_000)]
+    warmup: u64,
+    /// The model. With a running service: optional, its model is asked for (model_info)
+    /// and a different one is refused. Otherwise the model the started services run.
+    #[arg(long)]
+    model: Option<String>,
+    /// A report not held this long after its command (ms) counts as lost.
+    #[arg(long, default_value_t = 100.0)]
+    timeout_ms: f64,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
 }
 
-/// Publishes stamped commands at a fixed rate and, for each report that comes back, records
-/// `now − command stamp`: the time from publishing a command to holding the service's report
-/// for it (both clocks are this machine's CLOCK_MONOTONIC). Spins on the report stream between
-/// commands, so the measurement adds no wake-up latency of its own.
-pub(crate) fn run(args: LatencyArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        args.rate.is_finite() && args.rate > 0.0 && args.rate <= 20_000.0,
-        "--rate must be in (0, 20000] Hz"
-    );
-    anyhow::ensure!(
-        args.duration.is_finite() && args.duration > 0.0,
-        "--duration must be positive"
-    );
-    let model = crate::load_model(&args.model)?;
-    let n = model.dof();
-    let settings = args.pipeline.settings()?;
-    let result = measure(&args, &settings, n);
-    crate::ipc_args::release(&settings);
-    result
+/// What one transport measured (ns histograms).
+#[derive(Debug)]
+pub(crate) struct Measured {
+    pub sent: u64,
+    pub received: u64,
+    pub total: Histogram<u64>,
+    pub to_service: Histogram<u64>,
+    pub compute: Histogram<u64>,
+    pub back: Histogram<u64>,
 }
 
-fn measure(args: &LatencyArgs, settings: &edm_ipc::IpcSettings, n: usize) -> anyhow::Result<()> {
+impl Measured {
+    fn new() -> anyhow::Result<Measured> {
+        let h = || Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3);
+        Ok(Measured {
+            sent: 0,
+            received: 0,
+            total: h()?,
+            to_service: h()?,
+            compute: h()?,
+            back: h()?,
+        })
+    }
+}
+
+/// The CPUs of `--pin A,B`: (commander, services).
+fn parse_pin(pin: &str) -> anyhow::Result<(usize, usize)> {
+    let parts: Vec<&str> = pin.split(',').map(str::trim).collect();
+    let cpu = |s: &str| {
+        s.parse::<usize>()
+            .with_context(|| format!("--pin {pin}: {s:?} is not a CPU number"))
+    };
+    match parts.as_slice() {
+        [a, b] => Ok((cpu(a)?, cpu(b)?)),
+        _ => anyhow::bail!("--pin {pin}: expected two CPUs, commander then service (e.g. 0,1)"),
+    }
+}
+
+pub(crate) fn run(args: LatencyArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.rate.is_finite() && (0.0..=100_000.0).contains(&args.rate),
+        "--rate {}: must be in [0, 100000] Hz (0 = back to back)",
+        args.rate
+    );
+    anyhow::ensure!(
+        (1..=100_000_000).contains(&args.samples),
+        "--samples {}: must be in 1..=100000000",
+        args.samples
+    );
+    anyhow::ensure!(
+        args.warmup <= 10_000_000,
+        "--warmup {}: at most 10000000",
+        args.warmup
+    );
+    anyhow::ensure!(
+        args.timeout_ms.is_finite() && args.timeout_ms > 0.0 && args.timeout_ms <= 60_000.0,
+        "--timeout-ms {}: must be in (0, 60000]",
+        args.timeout_ms
+    );
+    let pin = args.pin.as_deref().map(parse_pin).transpose()?;
+    if let Some((commander, _)) = pin {
+        pin_current(commander).map_err(anyhow::Error::msg)?;
+    }
+    let settings = args.pipeline.settings()?;
+    let result = measure_all(&args, &settings, pin.map(|p| p.1));
+    crate::ipc_args::release(&settings);
+    let (model_name, results) = result?;
+    output::print(&args, &model_name, pin, &results)
+}
+
+fn measure_all(
+    args: &LatencyArgs,
+    settings: &IpcSettings,
+    service_cpu: Option<usize>,
+) -> anyhow::Result<(String, Vec<(Transport, Measured)>)> {
+    let mut results = Vec::new();
+    match args.transport {
+        Transport::Iceoryx2 => {
+            let (name, m) = iceoryx2(args, settings, &args.pipeline.prefix, None)?;
+            results.push((Transport::Iceoryx2, m));
+            Ok((name, results))
+        }
+        Transport::Uds => {
+            let model = started_model(args)?;
+            results.push((Transport::Uds, sockets(args, &model, service_cpu)?));
+            Ok((model, results))
+        }
+        Transport::Both => {
+            let model = started_model(args)?;
+            let prefix = format!("lat{}", std::process::id());
+            let dir = scratch_dir()?;
+            let log = dir.path.join("edm-disturbance.log");
+            let service = start_disturbance(args, settings, &model, &prefix, service_cpu, &log)?;
+            let (_, iox) = iceoryx2(args, settings, &prefix, Some((service, &log)))?;
+            results.push((Transport::Iceoryx2, iox));
+            results.push((Transport::Uds, sockets(args, &model, service_cpu)?));
+            Ok((model, results))
+        }
+    }
+}
+
+/// The model the started services run: `--model`, or the built-in default.
+fn started_model(args: &LatencyArgs) -> anyhow::Result<String> {
+    let spec = args
+        .model
+        .clone()
+        .unwrap_or_else(|| edm_model::builtin::DEFAULT_MODEL.to_owned());
+    // Fail here, naming the model, rather than in a child.
+    crate::load_model(&spec)?;
+    Ok(spec)
+}
+
+/// A temporary directory removed on drop.
+struct Scratch {
+    path: std::path::PathBuf,
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.path);
+    }
+}
+
+fn scratch_dir() -> anyhow::Result<Scratch> {
+    let path = std::env::temp_dir().join(format!("edm-bench-latency-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&path);
+    std::fs::create_dir_all(&path).with_context(|| format!("creating {}", path.display()))?;
+    Ok(Scratch { path })
+}
+
+fn start_disturbance(
+    args: &LatencyArgs,
+    settings: &IpcSettings,
+    model: &str,
+    prefix: &str,
+    cpu: Option<usize>,
+    log: &Path,
+) -> anyhow::Result<Service> {
+    let mode = match args.mode {
+        Mode::Event => "on-command",
+        Mode::Poll => "busy-poll",
+    };
+    let root = settings.root_path().display().to_string();
+    Service::start(
+        &sibling("edm-disturbance")?,
+        &["--model", model, "--prefix", prefix, "--mode", mode],
+        &[
+            ("EDM_IPC_PREFIX", settings.prefix()),
+            ("EDM_IPC_ROOT", root.as_str()),
+        ],
+        cpu,
+        log,
+    )
+}
+
+/// iceoryx2: the service on `prefix` (started by us when `started` holds it and its log).
+fn iceoryx2(
+    args: &LatencyArgs,
+    settings: &IpcSettings,
+    prefix: &str,
+    started: Option<(Service, &Path)>,
+) -> anyhow::Result<(String, Measured)> {
     let node = IpcNode::create("edm-bench-latency", settings)?;
-    let bus = Bus::new(&node, &args.pipeline.prefix)?;
-    let commands = bus.publisher::<JointCommand>()?;
-    let reports = bus.subscriber::<DisturbanceReport>()?;
-    let period_ns = (1e9 / args.rate).round() as u64;
-    let timer = PeriodicTimer::new(period_ns)?;
-    let mut histogram = Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3)?;
-    let warmup_end = now_ns() + 1_000_000_000;
-    let end = warmup_end + (args.duration * 1e9) as u64;
-    let (mut sent, mut received) = (0u64, 0u64);
-    let mut sequence = 1u64;
-    let zeros = vec![0.0; n];
-    while !shutdown_requested() && now_ns() < end {
-        let t = sequence as f64 * 1e-3;
-        let q: Vec<f64> = (0..n).map(|j| 0.2 * (t + j as f64).sin()).collect();
-        let stamp = now_ns();
-        let cmd = JointCommand::new(sequence, stamp, &q, &zeros, &zeros)
-            .ok_or_else(|| anyhow::anyhow!("the model has more joints than a command carries"))?;
-        commands.publish(cmd)?;
-        let measuring = stamp >= warmup_end;
-        sent += u64::from(measuring);
-        // Until the next period: every report that arrives (for this or an earlier command)
-        // is timed against the stamp it carries.
-        let deadline = stamp + period_ns;
-        while now_ns() < deadline {
-            reports.poll_all(|r| {
-                if r.command_stamp_ns >= warmup_end {
-                    received += 1;
-                    histogram.saturating_record(now_ns().saturating_sub(r.command_stamp_ns).max(1));
-                }
-            })?;
-            std::hint::spin_loop();
+    let bus = Bus::new(&node, prefix)?;
+    let mut started = started;
+    let info = model::ask(&bus, prefix, &mut started)?;
+    let name = model::check(args.model.as_deref(), &info)?;
+    let commands = model::commands(&info);
+    let mut link = IceoryxLink {
+        commands: bus.publisher::<JointCommand>()?,
+        reports: bus.subscriber()?,
+        mode: args.mode,
+    };
+    // Let the service see the new commander before the first command.
+    std::thread::sleep(Duration::from_millis(50));
+    let measured = drive(&mut link, &commands, args);
+    drop(link);
+    drop(bus);
+    drop(node);
+    // Stop the started service (if any) before the domain is released.
+    drop(started);
+    Ok((name, measured?))
+}
+
+/// The socket baseline: our socket, the server in a child process, the same commands.
+fn sockets(args: &LatencyArgs, model: &str, cpu: Option<usize>) -> anyhow::Result<Measured> {
+    let dir = scratch_dir()?;
+    let ours = dir.path.join("commander.sock");
+    let theirs = dir.path.join("server.sock");
+    let socket = UnixDatagram::bind(&ours).context("binding the commander's socket")?;
+    let exe = std::env::current_exe().context("locating edm")?;
+    let mode = args.mode.name();
+    let (ours_s, theirs_s) = (ours.display().to_string(), theirs.display().to_string());
+    let mut server = Service::start(
+        &exe,
+        &[
+            "bench",
+            "uds-serve",
+            "--socket",
+            &theirs_s,
+            "--peer",
+            &ours_s,
+            "--model",
+            model,
+            "--mode",
+            mode,
+        ],
+        &[],
+        cpu,
+        &dir.path.join("uds-serve.log"),
+    )?;
+    let up = now_ns() + 10_000_000_000;
+    while !theirs.exists() {
+        if let Some(status) = server.exited() {
+            let log = std::fs::read_to_string(dir.path.join("uds-serve.log")).unwrap_or_default();
+            anyhow::bail!("the socket baseline server exited ({status}): {log}");
+        }
+        anyhow::ensure!(
+            now_ns() < up,
+            "the socket baseline server did not start in 10 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    socket.connect(&theirs)?;
+    let mut link = UdsLink::new(socket, args.mode)?;
+    let commands = model::commands_for(crate::load_model(model)?)?;
+    let measured = drive(&mut link, &commands, args);
+    let _ = link.socket.send(&[]);
+    drop(server);
+    measured
+}
+
+/// The commander: warm-up, then `--samples` timed commands.
+fn drive(
+    link: &mut dyn Link,
+    commands: &[JointCommand],
+    args: &LatencyArgs,
+) -> anyhow::Result<Measured> {
+    let mut m = Measured::new()?;
+    let timer = if args.rate > 0.0 {
+        Some(PeriodicTimer::new((1e9 / args.rate).round() as u64)?)
+    } else {
+        None
+    };
+    let timeout_ns = (args.timeout_ms * 1e6) as u64;
+    let mut sequence = 0u64;
+    for i in 0..args.warmup + args.samples {
+        if shutdown_requested() {
+            break;
         }
         sequence += 1;
-        match timer.wait() {
-            Ok(_) | Err(TimerError::Interrupted) => {}
-            Err(e) => return Err(e.into()),
+        let mut command = commands[i as usize % commands.len()];
+        command.sequence = sequence;
+        command.stamp_ns = now_ns();
+        link.send(&command)?;
+        let measuring = i >= args.warmup;
+        m.sent += u64::from(measuring);
+        if let Some((r, held)) = link.receive(sequence, command.stamp_ns + timeout_ns)?
+            && measuring
+        {
+            m.received += 1;
+            let total = held.saturating_sub(command.stamp_ns);
+            let started = r.compute_stamp_ns.saturating_sub(r.compute_time_ns);
+            m.total.saturating_record(total.max(1));
+            m.to_service
+                .saturating_record(started.saturating_sub(command.stamp_ns).max(1));
+            m.compute.saturating_record(r.compute_time_ns.max(1));
+            m.back
+                .saturating_record(held.saturating_sub(r.compute_stamp_ns).max(1));
         }
-    }
-    // Stragglers.
-    let straggle_end = now_ns() + 20_000_000;
-    while now_ns() < straggle_end {
-        reports.poll_all(|r| {
-            if r.command_stamp_ns >= warmup_end {
-                received += 1;
-                histogram.saturating_record(now_ns().saturating_sub(r.command_stamp_ns).max(1));
+        // The next command at the next tick: sleep, do not spin (the service may share the
+        // core).
+        if let Some(timer) = &timer {
+            match timer.wait() {
+                Ok(_) | Err(TimerError::Interrupted) => {}
+                Err(e) => return Err(e.into()),
             }
-        })?;
-    }
-    let lost = sent.saturating_sub(received);
-    let q = |p: f64| histogram.value_at_quantile(p) as f64 / 1000.0;
-    match args.format {
-        Format::Json => println!(
-            "{}",
-            json!({
-                "rate_hz": args.rate, "sent": sent, "received": received, "lost": lost,
-                "latency_us": {"p50": q(0.5), "p90": q(0.9), "p99": q(0.99), "p999": q(0.999), "max": histogram.max() as f64 / 1000.0},
-            })
-        ),
-        Format::Text => {
-            println!(
-                "{sent} commands at {} Hz, {received} reports, {lost} lost (latest-value streams drop reports a slow reader misses)",
-                args.rate
-            );
-            println!(
-                "command → report latency: p50 {:.1} µs, p90 {:.1} µs, p99 {:.1} µs, p99.9 {:.1} µs, max {:.1} µs",
-                q(0.5),
-                q(0.9),
-                q(0.99),
-                q(0.999),
-                histogram.max() as f64 / 1000.0
-            );
         }
     }
-    Ok(())
+    Ok(m)
 }
