@@ -31,6 +31,10 @@ pub(crate) struct DemoArgs {
     /// Goal configuration (rad), comma separated.
     #[arg(long, allow_hyphen_values = true)]
     to: Option<String>,
+    /// Record the run to this MCAP file (edm-record joins the pipeline before the services
+    /// start; the commands then go out at their real 1 kHz rate).
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 /// The two services, stopped (SIGTERM, then waited for) when dropped.
@@ -149,10 +153,10 @@ pub(crate) fn run(args: DemoArgs) -> anyhow::Result<()> {
         &args.model,
         &model,
         &trajectory,
-        steps,
-        step_s,
+        (steps, step_s),
         &settings,
         &root,
+        args.record.as_deref(),
     );
     // Every process of the domain has stopped: nothing of it may remain in /dev/shm.
     let _ = edm_ipc::release_domain_if_unused(&settings);
@@ -205,6 +209,9 @@ pub(crate) fn run(args: DemoArgs) -> anyhow::Result<()> {
         run.reports, run.warnings, run.rejected, run.slips
     );
     println!("  shared-memory files left after shutdown: {leftovers}");
+    if let Some(path) = &args.record {
+        println!("  recorded to {}", path.display());
+    }
     if run.max_attitude_error > 1e-3 {
         bail!(
             "the wheels did not hold the attitude ({:.3e} rad)",
@@ -212,6 +219,44 @@ pub(crate) fn run(args: DemoArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Starts `edm-record` on the demo's pipeline, writing `path`; stopped when dropped, a
+/// moment after the services (so their last messages are in the file).
+fn start_recorder(
+    path: &Path,
+    model_spec: &str,
+    settings: &IpcSettings,
+    root: &Path,
+) -> anyhow::Result<Recorder> {
+    let exe = sibling("edm-record")?;
+    let out = path.to_str().context("the --record path is not UTF-8")?;
+    let child = spawn(
+        &exe,
+        &[
+            "--out", out, "--prefix", "demo", "--model", model_spec, "--quiet",
+        ],
+        settings,
+        &root.join("record.log"),
+    )?;
+    Ok(Recorder {
+        _process: Services {
+            children: vec![("edm-record".into(), child)],
+        },
+    })
+}
+
+/// The recorder process (see [`start_recorder`]).
+struct Recorder {
+    /// Stopped (SIGTERM, waited for) after [`Recorder`]'s own drop.
+    _process: Services,
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Let it take what the services published last.
+        std::thread::sleep(Duration::from_millis(200));
+    }
 }
 
 #[derive(Debug, Default)]
@@ -231,10 +276,10 @@ fn pipeline(
     model_spec: &str,
     model: &edm_model::Model,
     trajectory: &Trajectory,
-    steps: u64,
-    step_s: f64,
+    (steps, step_s): (u64, f64),
     settings: &IpcSettings,
     root: &Path,
+    record: Option<&Path>,
 ) -> anyhow::Result<RunSummary> {
     let service = sibling("edm-disturbance")?;
     let simulator = sibling("edm-sim")?;
@@ -248,6 +293,12 @@ fn pipeline(
     let warnings = bus.subscriber::<SaturationWarning>()?;
     let events = bus.subscriber::<Event>()?;
     let step_arg = step_s.to_string();
+    // Declared before the services, so dropped (stopped) after them: it records their
+    // last events.
+    let recorder = match record {
+        Some(path) => Some(start_recorder(path, model_spec, settings, root)?),
+        None => None,
+    };
     let _services = Services {
         children: vec![
             (
@@ -325,6 +376,14 @@ fn pipeline(
         Duration::from_secs(10),
         Box::new(|| Ok(states.take_latest()?.is_some_and(|s| s.step == 0))),
     )?;
+    if recorder.is_some() {
+        // The service, the simulator and the recorder take the commands.
+        wait_for(
+            "the recorder",
+            Duration::from_secs(10),
+            Box::new(|| Ok(commands.subscriber_count() >= 3)),
+        )?;
+    }
 
     let mut summary = RunSummary::default();
     let n = model.dof();
@@ -333,7 +392,12 @@ fn pipeline(
     // C¹ along the constant-acceleration motion the simulator and the service assume between
     // commands (pointwise samples would jump q̇ a little at every command).
     let mut stream = PiecewiseAccelerationStream::new(trajectory.clone(), step_s);
+    let paced_from = now_ns();
     for k in 1..=steps {
+        if recorder.is_some() {
+            // Real time: one command per step period.
+            edm_os::sleep_until_ns(paced_from + (k as f64 * step_s * 1e9) as u64)?;
+        }
         stream.next_command(&mut q, &mut qd, &mut qdd);
         let cmd = JointCommand::new(k, now_ns(), &q, &qd, &qdd).context("building a command")?;
         commands.publish(cmd)?;

@@ -10,7 +10,7 @@
 mod fuel;
 mod hotspot_study;
 mod map;
-mod plots;
+pub(crate) mod plots;
 mod redundant_study;
 mod relocation_study;
 mod scene;

@@ -11,7 +11,10 @@ mod map_cmd;
 mod model_cmd;
 mod monitor_cmd;
 mod plan_cmd;
+mod plot_chart;
+mod plot_cmd;
 mod render;
+mod replay_cmd;
 mod sim_cmd;
 mod status_cmd;
 mod values;
@@ -62,6 +65,12 @@ enum Command {
     Status(status_cmd::StatusArgs),
     /// Print the interface for clients in other languages: topics, QoS, payload layouts, codes.
     Interface(interface_cmd::InterfaceArgs),
+    /// Record a running pipeline's topics to an MCAP file (Foxglove opens it).
+    Record(edm_recorder::cli::RecordArgs),
+    /// Republish a recording's joint commands, or check it bit for bit (--check).
+    Replay(replay_cmd::ReplayArgs),
+    /// Time series of a recording as PNG and SVG pictures.
+    Plot(plot_cmd::PlotArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -81,6 +90,9 @@ fn main() -> std::process::ExitCode {
         Command::Monitor(a) => monitor_cmd::run(a),
         Command::Status(a) => status_cmd::run(a),
         Command::Interface(a) => interface_cmd::run(a),
+        Command::Record(a) => edm_recorder::cli::run(&a).map(|_| ()),
+        Command::Replay(a) => replay_cmd::run(a),
+        Command::Plot(a) => plot_cmd::run(a),
     };
     edm_process::exit_code("edm", result)
 }

@@ -8,7 +8,7 @@ use edm_wheels::{ClusterError, WheelCluster, WheelClusterConfig};
 use serde::Deserialize;
 
 /// The built-in default configuration and the wheel files it may name.
-const DEFAULT_CONFIG: &str = include_str!("../../../configs/disturbance/default.toml");
+pub const DEFAULT_CONFIG: &str = include_str!("../../../configs/disturbance/default.toml");
 const BUILTIN_WHEELS: &[(&str, &str)] = &[
     (
         "pyramid4.toml",

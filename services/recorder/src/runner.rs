@@ -1,0 +1,293 @@
+//! The recorder's loop: joins the pipeline through the service shell, wakes on the topics'
+//! event services (and a 100 ms tick for `--duration`, progress and Ctrl-C), takes every
+//! sample and hands it to the writer thread over a bounded `crossbeam` channel, so file I/O
+//! never delays receipt. A full channel drops the sample and counts it (never blocks).
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use crossbeam::channel::{Receiver, Sender, TrySendError, bounded};
+use edm_ipc::{IpcSettings, StreamReceiveError, shutdown_requested};
+use edm_msgs::{ModelInfoRequest, Occurrence, Topic};
+use edm_os::{PeriodicTimer, TimerError, now_ns};
+use edm_recording::metadata::{ConfigSource, ModelSource, RecordingMetadata, SourceError};
+use edm_recording::{RecordingError, RecordingWriter, WriteSummary};
+use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
+
+use crate::receive::{Clock, Ports, Sample, TopicCounts};
+
+/// Samples the writer queue holds (≈ 1 s of every topic at 1 kHz; at most ≈ 80 MB of
+/// reports).
+pub const QUEUE_CAPACITY: usize = 8192;
+/// The loop's tick: `--duration`, progress, and the model-info query are checked this often.
+const TICK_NS: u64 = 100_000_000;
+
+/// What went wrong (each cause once).
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error(transparent)]
+    Shell(#[from] ShellError),
+    #[error(transparent)]
+    Bus(#[from] edm_bus::BusError),
+    #[error("receiving")]
+    Receive(#[from] StreamReceiveError),
+    #[error("the loop tick")]
+    Timer(#[from] TimerError),
+    #[error(transparent)]
+    Source(#[from] SourceError),
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    #[error("starting the writer thread")]
+    Thread(#[source] std::io::Error),
+    #[error("the writer thread panicked")]
+    WriterPanicked,
+}
+
+/// What to record and for how long.
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    pub path: PathBuf,
+    /// Topic namespace of the pipeline.
+    pub prefix: String,
+    /// The stream topics to record.
+    pub topics: Vec<Topic>,
+    /// Stop after this many seconds.
+    pub duration_s: Option<f64>,
+    /// Stop after this many messages.
+    pub count: Option<u64>,
+    /// The model the service runs (a file or a built-in name): stored for `replay --check`.
+    pub model: Option<String>,
+    /// The service's configuration file (`None`: its built-in default, when `model` is set).
+    pub config: Option<PathBuf>,
+    /// Progress on stderr (only when it is a terminal).
+    pub progress: bool,
+    /// The command line, for the metadata.
+    pub command_line: String,
+}
+
+/// What a recording run did.
+#[derive(Debug, Clone, Default)]
+pub struct RecordSummary {
+    pub counts: Vec<(Topic, TopicCounts)>,
+    pub written: WriteSummary,
+    pub seconds: f64,
+}
+
+impl RecordSummary {
+    /// Samples lost anywhere: dropped for a full queue, or skipped in a sequence.
+    pub fn lost(&self, topic: Topic) -> u64 {
+        self.counts
+            .iter()
+            .filter(|(t, _)| *t == topic)
+            .map(|(_, c)| c.dropped + c.gaps.map_or(0, |g| g.missed))
+            .sum()
+    }
+}
+
+struct Recorder<'s> {
+    shell: &'s mut Shell,
+}
+
+impl ServiceLoop for Recorder<'_> {
+    type Error = RecordError;
+    fn shell(&mut self) -> &mut Shell {
+        self.shell
+    }
+    /// A recorder is a passive observer: it publishes nothing, its events go to the log.
+    fn push_event(&mut self, _now_ns: u64, occurrence: Occurrence) {
+        tracing::debug!(?occurrence, "recorder event");
+    }
+    fn flush(&mut self, _now_ns: u64) -> Result<(), RecordError> {
+        Ok(())
+    }
+}
+
+fn metadata(
+    options: &RecordOptions,
+    clock: &Clock,
+    model_info_json: Option<String>,
+) -> Result<RecordingMetadata, RecordError> {
+    let model = options
+        .model
+        .as_deref()
+        .map(ModelSource::resolve)
+        .transpose()?;
+    let config = if model.is_some() || options.config.is_some() {
+        Some(ConfigSource::resolve(options.config.as_deref())?)
+    } else {
+        None
+    };
+    Ok(RecordingMetadata {
+        command_line: options.command_line.clone(),
+        prefix: options.prefix.clone(),
+        clock_offset_ns: clock.offset_ns(),
+        model,
+        config,
+        model_info_json,
+    })
+}
+
+/// Asks the disturbance service for its model information (if one runs), as JSON.
+fn model_info(shell: &Shell) -> Option<String> {
+    let client = shell.open(|bus| bus.model_info_client()).ok()?;
+    if client.server_count() == 0 {
+        return None;
+    }
+    let info = client
+        .call(ModelInfoRequest { reserved: 0 }, Duration::from_secs(1))
+        .ok()?;
+    let codec = edm_recording::codec::model_info_codec();
+    let mut out = Vec::new();
+    // SAFETY: ModelInfoResponse is repr(C) plain data whose described fields tile it
+    // without padding (edm_msgs::describe tests), so all its bytes are initialised.
+    let bytes = unsafe {
+        core::slice::from_raw_parts(
+            (&info as *const edm_msgs::ModelInfoResponse).cast::<u8>(),
+            size_of::<edm_msgs::ModelInfoResponse>(),
+        )
+    };
+    codec.encode_into(bytes, &mut out);
+    String::from_utf8(out).ok()
+}
+
+fn spawn_writer(
+    mut writer: RecordingWriter,
+    rx: Receiver<Sample>,
+) -> Result<JoinHandle<Result<WriteSummary, RecordingError>>, RecordError> {
+    std::thread::Builder::new()
+        .name("edm-record-writer".into())
+        .spawn(move || {
+            // Below the receiving thread: encoding and compression must not delay receipt.
+            // SAFETY: setpriority on the calling thread (who = 0) has no memory effects;
+            // failure only leaves the default niceness.
+            unsafe {
+                libc::setpriority(libc::PRIO_PROCESS, 0, 10);
+            }
+            for s in rx {
+                writer.write(s.topic, s.log_time_ns, s.publish_time_ns, &s.payload)?;
+            }
+            writer.finish()
+        })
+        .map_err(RecordError::Thread)
+}
+
+/// Records until SIGINT/SIGTERM, `--duration` or `--count`; the file is finished (summary,
+/// index, footer) in every case but a crash.
+pub fn record(
+    settings: &IpcSettings,
+    options: &RecordOptions,
+) -> Result<RecordSummary, RecordError> {
+    let mut shell = Shell::join("edm-record", settings, &options.prefix)?;
+    shell.start_janitor(edm_service::DEFAULT_DEAD_NODE_CLEANUP_NS, |_| {})?;
+    let clock = Clock::measure();
+    let meta = metadata(options, &clock, model_info(&shell))?;
+    if let (Some(info), Some(m)) = (&meta.model_info_json, &meta.model) {
+        tracing::info!("service model info {info}; recording model {}", m.spec);
+    }
+    let writer = RecordingWriter::create(&options.path, &options.topics, &meta)?;
+    let (tx, rx) = bounded::<Sample>(QUEUE_CAPACITY);
+    let handle = spawn_writer(writer, rx)?;
+    // The subscribers last, right before the loop takes from them: from the moment a
+    // publisher sees them, samples queue (and a latest-value queue overflows within a few
+    // cycles).
+    let ports = shell.open(|bus| Ports::open(&options.topics, bus))?;
+
+    let start = now_ns();
+    let mut state = Recorder { shell: &mut shell };
+    edm_service::announce_start(&mut state, start, 0.0);
+    let result = receive_loop(&ports, &clock, tx, options, start);
+    let end = edm_service::shut_down(&mut state, result.map(|_| ()));
+    let written = handle.join().map_err(|_| RecordError::WriterPanicked)?;
+    if options.progress && std::io::stderr().is_terminal() {
+        eprintln!();
+    }
+    let end = end?;
+    Ok(RecordSummary {
+        counts: ports.counts(),
+        written: written?,
+        seconds: end.saturating_sub(start) as f64 * 1e-9,
+    })
+}
+
+fn receive_loop(
+    ports: &Ports,
+    clock: &Clock,
+    tx: Sender<Sample>,
+    options: &RecordOptions,
+    start: u64,
+) -> Result<(), RecordError> {
+    let waitset = LoopWaitSet::new()?;
+    let tick = PeriodicTimer::new(TICK_NS)?;
+    let mut guards = Vec::new();
+    macro_rules! attach {
+        ($($port:ident),*) => {$(
+            if let Some(p) = &ports.$port {
+                guards.push(waitset.attach(&p.subscriber)?);
+            }
+        )*};
+    }
+    attach!(
+        joint_command,
+        disturbance_report,
+        wheel_command,
+        saturation_warning,
+        event,
+        health,
+        sim_state,
+        wheel_telemetry
+    );
+    let tick_guard = waitset.attach(&tick)?;
+    let _stop = waitset.attach_shutdown()?;
+    let progress = options.progress && std::io::stderr().is_terminal();
+    let deadline = options
+        .duration_s
+        .map(|d| start.saturating_add((d.max(0.0) * 1e9) as u64));
+    let mut taken: u64 = 0;
+    let mut last_report = (start, 0u64);
+    let mut failure: Option<RecordError> = None;
+    let mut send = |s: Sample| match tx.try_send(s) {
+        Ok(()) => true,
+        Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
+    };
+    loop {
+        if shutdown_requested()
+            || failure.is_some()
+            || deadline.is_some_and(|d| now_ns() >= d)
+            || options.count.is_some_and(|c| taken >= c)
+        {
+            break;
+        }
+        waitset.wait(|id| {
+            if id.has_event_from(&tick_guard) {
+                let _ = tick.read();
+            }
+            CallbackProgression::Continue
+        })?;
+        match ports.take_all(clock, &mut send) {
+            Ok(n) => taken += n as u64,
+            Err(e) => failure = Some(e.into()),
+        }
+        if progress {
+            let now = now_ns();
+            if now.saturating_sub(last_report.0) >= 500_000_000 {
+                let rate = (taken - last_report.1) as f64 / ((now - last_report.0) as f64 * 1e-9);
+                let bytes = std::fs::metadata(&options.path)
+                    .map(|m| m.len())
+                    .unwrap_or(0);
+                eprint!(
+                    "\r  recording {}: {taken} messages, {rate:.0} msg/s, {:.1} MB   ",
+                    options.path.display(),
+                    bytes as f64 / 1e6
+                );
+                let _ = std::io::stderr().flush();
+                last_report = (now, taken);
+            }
+        }
+    }
+    drop(guards);
+    failure.map_or(Ok(()), Err)
+}
+
+use edm_ipc::CallbackProgression;
