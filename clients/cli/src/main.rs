@@ -14,7 +14,10 @@ mod monitor_cmd;
 mod plan_cmd;
 mod plan_output;
 mod plan_remote;
+mod plot_chart;
+mod plot_cmd;
 mod render;
+mod replay_cmd;
 mod service_model;
 mod sim_cmd;
 mod status_cmd;
@@ -70,6 +73,12 @@ enum Command {
     Cleanup(cleanup_cmd::CleanupArgs),
     /// Print the interface for clients in other languages: topics, QoS, payload layouts, codes.
     Interface(interface_cmd::InterfaceArgs),
+    /// Record a running pipeline's topics to an MCAP file (Foxglove opens it).
+    Record(edm_recorder::cli::RecordArgs),
+    /// Republish a recording's joint commands, or check it bit for bit (--check).
+    Replay(replay_cmd::ReplayArgs),
+    /// Time series of a recording as PNG and SVG pictures.
+    Plot(plot_cmd::PlotArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -97,6 +106,9 @@ fn main() -> std::process::ExitCode {
         },
         Command::Cleanup(a) => cleanup_cmd::run(a),
         Command::Interface(a) => interface_cmd::run(a),
+        Command::Record(a) => edm_recorder::cli::run(&a).map(|_| ()),
+        Command::Replay(a) => replay_cmd::run(a),
+        Command::Plot(a) => plot_cmd::run(a),
     };
     edm_process::exit_code("edm", result)
 }
