@@ -3,7 +3,7 @@
 //! text for both.
 
 use edm_model::Model;
-use edm_plan::{Goal, Method, Plan, PlanError, PlanProblem, PlanStatus};
+use edm_plan::{DurationSpec, Goal, Method, Plan, PlanError, PlanProblem, PlanStatus};
 use serde_json::{Value, json};
 
 use crate::values::{ensure_finite, largest};
@@ -141,7 +141,18 @@ impl Outcome {
 
 /// A planning refusal: the error's one sentence (what is unreachable and why); the detail
 /// behind it (the attempts of the zero-disturbance search) on stderr with `--verbose`.
-pub(crate) fn refusal(e: PlanError, verbose: bool) -> anyhow::Error {
+pub(crate) fn refusal(e: PlanError, problem: &PlanProblem, verbose: bool) -> anyhow::Error {
+    if matches!(e, PlanError::Kernel(_)) {
+        // The kernel met a non-finite number: which of the user's inputs led there.
+        let inputs = inputs(problem);
+        return anyhow::Error::new(e).context(format!(
+            "the plan overflowed double precision: {inputs} are out of range"
+        ));
+    }
+    if matches!(e, PlanError::TooManySamples { .. }) {
+        return anyhow::Error::new(e)
+            .context("--duration and --sample-period ask for too many samples");
+    }
     if let Some(detail) = e.detail() {
         if verbose {
             eprintln!("edm plan: the attempts: {detail}");
@@ -152,16 +163,26 @@ pub(crate) fn refusal(e: PlanError, verbose: bool) -> anyhow::Error {
     anyhow::Error::new(e)
 }
 
+/// The inputs that can drive a plan's numbers out of range, each with its largest magnitude.
+fn inputs(problem: &PlanProblem) -> String {
+    let goal = match &problem.goal {
+        Goal::Joints(q) => largest("--to", q),
+        Goal::EndEffector { coordinates, .. } => largest("--to-ee", coordinates),
+    };
+    // A tiny --duration overflows the rates and accelerations as surely as a huge goal does.
+    let duration = match problem.duration {
+        DurationSpec::Seconds(s) => format!("--duration {s:e}"),
+        DurationSpec::Auto => "--duration auto".to_owned(),
+    };
+    format!("{}, {goal} or {duration}", largest("--from", &problem.from))
+}
+
 /// Refuses NaN or infinite results, naming the inputs.
 pub(crate) fn ensure_finite_outcome(
     outcome: &Outcome,
     problem: &PlanProblem,
 ) -> anyhow::Result<()> {
-    let goal = match &problem.goal {
-        Goal::Joints(q) => largest("--to", q),
-        Goal::EndEffector { coordinates, .. } => largest("--to-ee", coordinates),
-    };
-    let inputs = format!("{} or {goal}", largest("--from", &problem.from));
+    let inputs = inputs(problem);
     let v = outcome.view(problem.method);
     let (_, _, q) = outcome.positions();
     let mut values: Vec<(&str, f64)> = vec![

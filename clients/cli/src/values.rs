@@ -46,7 +46,7 @@ pub(crate) fn ensure_finite<'a>(
         if !value.is_finite() {
             bail!(
                 "the {what} is not finite ({value}): the computation overflowed double \
-                 precision; {inputs} are too large"
+                 precision; {inputs} are out of range"
             );
         }
     }
