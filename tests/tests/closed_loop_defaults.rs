@@ -67,8 +67,17 @@ fn the_default_service_and_simulator_close_the_loop_in_real_time() {
             Err(e) => panic!("{e}"),
         }
     }
-    std::thread::sleep(Duration::from_millis(20));
-    collect(&io.states, &mut states);
+    // A loaded machine may leave the simulator behind the wall clock: wait for the state of
+    // the last command.
+    let caught_up = wait_until(20 * SECOND, || {
+        collect(&io.states, &mut states);
+        states.last().is_some_and(|s| s.command_sequence == STEPS)
+    });
+    assert!(
+        caught_up,
+        "the simulator never stepped the last command; stderr:\n{}",
+        p.process(sim).stderr()
+    );
     let mut events = Vec::new();
     collect(&io.events, &mut events);
     let h = health.take_latest().unwrap();
