@@ -299,6 +299,20 @@ fn pipeline(
         Some(path) => Some(start_recorder(path, model_spec, settings, root)?),
         None => None,
     };
+    if recorder.is_some() {
+        // Subscribed before the services start, so it receives their first messages live
+        // (not later, from history).
+        let deadline = Instant::now() + Duration::from_secs(10);
+        while commands.subscriber_count() < 1 {
+            if Instant::now() > deadline || shutdown_requested() {
+                bail!(
+                    "edm-record did not subscribe within 10 s\n{}",
+                    std::fs::read_to_string(root.join("record.log")).unwrap_or_default()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
     let _services = Services {
         children: vec![
             (

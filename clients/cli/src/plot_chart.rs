@@ -128,16 +128,20 @@ impl Chart {
         }
         for (label, v) in &self.limits {
             let v = *v;
-            chart
+            let series = chart
                 .draw_series(DashedLineSeries::new(
                     [(t0, v), (t1, v)],
                     6,
                     4,
                     BLACK.mix(0.6).stroke_width(1),
                 ))
-                .map_err(draw_err)?
-                .label(label.clone())
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK.mix(0.6)));
+                .map_err(draw_err)?;
+            // An unlabelled line (the negative of a limit) gets no legend entry.
+            if !label.is_empty() {
+                series
+                    .label(label.clone())
+                    .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK.mix(0.6)));
+            }
         }
         for c in &self.curves {
             let color = c.color;

@@ -15,7 +15,10 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-DEMO_SECONDS = 1.0
+# Short (validating a report's 1 100 numbers with jsonschema takes tens of milliseconds): a
+# quarter of the default move in a quarter of the 2 s, so within the joint limits.
+DEMO_SECONDS = 0.5
+DEMO_MOVE = ("--from", "0.3,0.8,-0.6", "--to", "0.625,0.45,-0.15")
 STEP_S = 0.001
 
 
@@ -27,7 +30,7 @@ def recording(bins, tmp_path_factory) -> Path:
         pytest.fail(f"{record} not found: build it with `cargo build --bins`", pytrace=False)
     path = tmp_path_factory.mktemp("rec") / "demo.mcap"
     run = subprocess.run(
-        [str(edm), "demo", "--duration", str(DEMO_SECONDS), "--record", str(path)],
+        [str(edm), "demo", "--duration", str(DEMO_SECONDS), *DEMO_MOVE, "--record", str(path)],
         capture_output=True, text=True, timeout=120,
     )
     assert run.returncode == 0, run.stdout + run.stderr

@@ -36,10 +36,42 @@ pub fn recording_schema(desc: &MessageDesc) -> Value {
     if let Some(required) = schema.get_mut("required") {
         *required = Value::from(desc.fields.iter().map(json_key).collect::<Vec<_>>());
     }
+    // The f64 definition written out where it is used: validators resolve a `$ref` per
+    // number, several times slower on the 1 100 numbers of a report.
+    if let Some(f64_def) = schema.pointer("/$defs/f64").cloned() {
+        inline_ref(&mut schema, "#/$defs/f64", &f64_def);
+        if let Some(obj) = schema.as_object_mut() {
+            obj.remove("$defs");
+        }
+    }
     if let Some(id) = schema.get_mut("$id") {
         *id = Value::from(format!("urn:edm:recording:{}", desc.type_name));
     }
     schema
+}
+
+/// Replaces every `{"$ref": reference, …}` in `value` by `definition` (keeping the other
+/// keys, e.g. a description).
+fn inline_ref(value: &mut Value, reference: &str, definition: &Value) {
+    match value {
+        Value::Object(map) => {
+            if map.get("$ref").and_then(Value::as_str) == Some(reference) {
+                map.remove("$ref");
+                if let Some(def) = definition.as_object() {
+                    for (k, v) in def {
+                        map.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+            for v in map.values_mut() {
+                inline_ref(v, reference, definition);
+            }
+        }
+        Value::Array(items) => items
+            .iter_mut()
+            .for_each(|v| inline_ref(v, reference, definition)),
+        _ => {}
+    }
 }
 
 #[cfg(test)]
