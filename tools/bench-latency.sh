@@ -3,7 +3,8 @@
 # `edm bench latency --transport both` (it starts the real edm-disturbance and the same
 # cycle behind a Unix datagram socket itself, one after the other) for event and poll mode,
 # at 1 kHz and back to back, SAMPLES commands each.
-# Usage: tools/bench-latency.sh [SAMPLES] [MODEL] [PIN]   (default 100000, arm7_large_spacecraft, 0,1)
+# Usage: tools/bench-latency.sh [SAMPLES] [MODEL] [PIN]   (default 100000, arm7_large_spacecraft,
+#        0,1 = commander on CPU 0, services on CPU 1; "none" = not pinned)
 # Set EDM_BENCH_DEBUG=1 to use the debug binaries (CI smoke: a few hundred samples, no timing
 # asserted). Runs in its own iceoryx2 domain and removes it afterwards.
 set -euo pipefail
@@ -11,6 +12,8 @@ cd "$(dirname "$0")/.."
 samples="${1:-100000}"
 model="${2:-arm7_large_spacecraft}"
 pin="${3:-0,1}"
+pin_args=()
+if [ "$pin" != none ]; then pin_args=(--pin "$pin"); fi
 if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
   cargo build --quiet --bin edm-disturbance --bin edm
   bin=target/debug
@@ -28,7 +31,7 @@ for mode in poll event; do
   for rate in 1000 0; do
     json="$out/lat-$mode-$rate.json"
     "$bin/edm" bench latency --transport both --mode "$mode" --rate "$rate" --samples "$samples" \
-      --warmup $((samples / 100 + 10)) --model "$model" --pin "$pin" --format json >"$json"
+      --warmup $((samples / 100 + 10)) --model "$model" "${pin_args[@]}" --format json >"$json"
     python3 - "$json" "$mode" "$rate" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
