@@ -108,6 +108,19 @@ fn a_second_instance_of_each_role_refuses_naming_the_first_and_a_dead_ones_place
         }
     }
     drop(observer);
+    // Two processes cleaning the same dead node at once (the newcomer at start-up, a peer's
+    // janitor) can leave iceoryx2 0.10's remnant of it: monitor and tag files without
+    // details, an "undefined" node no dead-node cleanup touches (RELIABILITY.md). Only that
+    // may remain; `edm cleanup` removes it.
+    let nodes = list_nodes(p.settings()).unwrap();
+    assert!(
+        nodes.iter().all(|n| n.liveness == NodeLiveness::Undefined),
+        "{nodes:?}"
+    );
+    if !p.leftovers().is_empty() {
+        let (code, stderr) = edm(&mut p, &["cleanup"]);
+        assert_eq!(code, Some(0), "{stderr}");
+    }
     assert!(p.leftovers().is_empty(), "left: {:?}", p.leftovers());
 }
 
