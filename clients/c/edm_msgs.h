@@ -226,7 +226,7 @@ enum edm_limit_flags {
 #define EDM_JOINT_COMMAND_ALIGN 8
 typedef struct edm_joint_command {
     uint64_t sequence; /* strictly increasing per commander; a repeat or a smaller value is rejected */
-    uint64_t stamp_ns; /* when the commander produced it, CLOCK_MONOTONIC [ns] */
+    uint64_t stamp_ns; /* the time at which q, qd, qdd hold, CLOCK_MONOTONIC: a real-time commander stamps the sample's time, not its wake-up time after it (the simulator moves each command from its stamp to its present before checking continuity) [ns] */
     uint32_t dof; /* joints used in q, qd, qdd (must equal the model's) */
     uint32_t reserved; /* reserved: write zeros, ignore when reading */
     double q[32]; /* joint positions, model joint order (revolute rad, prismatic m) [rad | m] */

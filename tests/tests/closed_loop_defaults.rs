@@ -53,19 +53,34 @@ fn the_default_service_and_simulator_close_the_loop_in_real_time() {
     assert!(wait_until(10 * SECOND, || io.commands.subscriber_count() >= 2));
 
     // The maneuver at 1 kHz in real time (C¹ stream; the simulator moves each command from
-    // its stamp to its present).
-    let timer = PeriodicTimer::new(1_000_000).unwrap();
+    // its stamp to its present), as a real-time commander sends it: sample k stamped with its
+    // place on the time grid (not the jittering wake-up time), and after a late wake-up the
+    // samples it missed skipped, never sent late (a gap in the sequence).
+    const PERIOD_NS: u64 = 1_000_000;
+    let timer = PeriodicTimer::new(PERIOD_NS).unwrap();
     let mut commander = Commander::new(Stream::Consistent);
     let mut states = Vec::new();
-    for k in 1..=STEPS {
+    let t0 = edm_os::now_ns();
+    let mut k = 1;
+    loop {
         let (q, qd, qdd) = commander.command(k - 1);
-        let cmd = JointCommand::new(k, edm_os::now_ns(), &q, &qd, &qdd).unwrap();
+        let cmd = JointCommand::new(k, t0 + (k - 1) * PERIOD_NS, &q, &qd, &qdd).unwrap();
         io.commands.publish(cmd).unwrap();
         collect(&io.states, &mut states);
-        match timer.wait() {
-            Ok(_) | Err(TimerError::Interrupted) => {}
-            Err(e) => panic!("{e}"),
+        if k == STEPS {
+            break;
         }
+        let ticks = match timer.wait() {
+            Ok(e) => e.count,
+            Err(TimerError::Interrupted) => 0,
+            Err(e) => panic!("{e}"),
+        };
+        // The stream is integrated sample by sample: the skipped ones are computed, not sent.
+        for _ in 1..ticks.min(STEPS - k) {
+            commander.command(k);
+            k += 1;
+        }
+        k = (k + ticks.min(1)).min(STEPS);
     }
     // A loaded machine may leave the simulator behind the wall clock: wait for the state of
     // the last command.

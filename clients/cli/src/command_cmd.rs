@@ -283,7 +283,9 @@ fn stream(args: &CommandArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result
     let start = now_ns();
     let mut sent = 0u64;
     while !shutdown_requested() {
-        let elapsed = (now_ns() - start) as f64 * 1e-9;
+        // One clock reading: the sample's time is its stamp.
+        let now = now_ns();
+        let elapsed = (now - start) as f64 * 1e-9;
         if duration.is_some_and(|d| elapsed > d) {
             break;
         }
@@ -296,7 +298,7 @@ fn stream(args: &CommandArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result
         }
         source.sample(t, &mut q, &mut qd, &mut qdd);
         let cmd =
-            JointCommand::new(sequence, now_ns(), &q, &qd, &qdd).context("building the command")?;
+            JointCommand::new(sequence, now, &q, &qd, &qdd).context("building the command")?;
         publisher.publish(cmd)?;
         sequence += 1;
         sent += 1;

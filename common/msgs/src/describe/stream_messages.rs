@@ -21,7 +21,7 @@ fn joint_command() -> MessageDesc {
             ),
             field!(T, stamp_ns)
                 .unit(NS)
-                .means("when the commander produced it, CLOCK_MONOTONIC"),
+                .means("the time at which q, qd, qdd hold, CLOCK_MONOTONIC: a real-time commander stamps the sample's time, not its wake-up time after it (the simulator moves each command from its stamp to its present before checking continuity)"),
             field!(T, dof).means("joints used in q, qd, qdd (must equal the model's)"),
             field!(T, reserved).reserved(),
             field!(T, q)

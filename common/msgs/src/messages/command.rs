@@ -11,7 +11,9 @@ use super::{J, live};
 pub struct JointCommand {
     /// Strictly increasing per commander.
     pub sequence: u64,
-    /// When the commander produced it (ns, CLOCK_MONOTONIC).
+    /// The time at which `q`, `qd`, `qdd` hold (ns, CLOCK_MONOTONIC): a real-time commander
+    /// stamps the sample's time, not a (jittering) wake-up time after it. The simulator
+    /// moves each command from its stamp to its own present before it checks continuity.
     pub stamp_ns: u64,
     /// Number of joints used in the arrays.
     pub dof: u32,
