@@ -302,7 +302,9 @@ fn pipeline_commands_print_the_documented_keys_and_every_process_stops_on_sigint
         p.process(svc).stderr()
     );
 
-    // edm bench latency against the running service (its commands are sequence 1…sent).
+    // edm bench latency against the running service (its commands are sequences
+    // 1…warmup+samples).
+    let (warmup, samples) = (10u64, 60u64);
     let bench = p.spawn(
         "edm",
         &[
@@ -314,8 +316,12 @@ fn pipeline_commands_print_the_documented_keys_and_every_process_stops_on_sigint
             "table2_three_link",
             "--rate",
             "200",
-            "--duration",
-            "0.3",
+            "--warmup",
+            &warmup.to_string(),
+            "--samples",
+            &samples.to_string(),
+            "--timeout-ms",
+            "5000",
             "--format",
             "json",
         ],
@@ -324,7 +330,9 @@ fn pipeline_commands_print_the_documented_keys_and_every_process_stops_on_sigint
     assert_eq!(code, Some(0), "{}", p.process(bench).stderr());
     let v: Value = serde_json::from_str(&p.process(bench).stdout()).unwrap();
     check(&schema, &mut used, "bench-latency", &v);
-    let sent = v["sent"].as_u64().unwrap();
+    assert_eq!(v["iceoryx2"]["sent"].as_u64(), Some(samples), "{v}");
+    assert_eq!(v["iceoryx2"]["received"].as_u64(), Some(samples), "{v}");
+    let sent = warmup + samples;
 
     // Held accelerations after the bench's commands: wheel commands, reports, warnings.
     let commands: StreamPublisher<JointCommand> = bus.publisher().unwrap();
@@ -351,14 +359,18 @@ fn pipeline_commands_print_the_documented_keys_and_every_process_stops_on_sigint
             "20",
         ],
     );
+    // Degraded (exit 3): the held accelerations saturated the small rotors, and this test's
+    // commander is connected but silent.
     assert_eq!(
         p.process(status).wait(60 * SECOND),
-        Some(0),
+        Some(3),
         "{}",
         p.process(status).stderr()
     );
     let v: Value = serde_json::from_str(&p.process(status).stdout()).unwrap();
     check(&schema, &mut used, "status", &v);
+    assert_eq!(v["verdict"], "degraded", "{v}");
+    assert_eq!(v["exit_code"], 3, "{v}");
 
     // edm command runs until interrupted.
     let mut base = None;

@@ -110,11 +110,13 @@ fn a_second_instance_of_each_role_refuses_naming_the_first_and_a_dead_ones_place
     drop(observer);
     // Two processes cleaning the same dead node at once (the newcomer at start-up, a peer's
     // janitor) can leave iceoryx2 0.10's remnant of it: monitor and tag files without
-    // details, an "undefined" node no dead-node cleanup touches (RELIABILITY.md). Only that
-    // may remain; `edm cleanup` removes it.
+    // details, an "undefined" node no dead-node cleanup touches, or a dead one whose details
+    // are already gone (RELIABILITY.md). Only such remnants, with no process named, may
+    // remain; `edm cleanup` removes them.
     let nodes = list_nodes(p.settings()).unwrap();
     assert!(
-        nodes.iter().all(|n| n.liveness == NodeLiveness::Undefined),
+        nodes.iter().all(|n| n.pid.is_none()
+            && matches!(n.liveness, NodeLiveness::Undefined | NodeLiveness::Dead)),
         "{nodes:?}"
     );
     if !p.leftovers().is_empty() {

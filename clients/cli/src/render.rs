@@ -106,6 +106,7 @@ pub(crate) fn health_json(h: &Health) -> Value {
         "cycle_slips": h.cycle_slips,
         "commands_accepted": h.commands_accepted,
         "commands_rejected": rejected,
+        "commands_failed": h.commands_failed,
         "stale_cycles": h.stale_cycles,
         "stale_events": h.stale_events,
         "peers_seen": h.peers_seen,
