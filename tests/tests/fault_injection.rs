@@ -337,16 +337,19 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
 
     // What remains after the final SIGTERM. iceoryx2 0.10 leaves the files of a node that
     // was SIGKILLed half-way through creating itself or cleaning up another (its monitor
-    // and tags without details: an "undefined" node that no dead-node cleanup touches), and
+    // and tags without details: an "undefined" or detail-less "dead" node that no dead-node
+    // cleanup touches), and
     // then keeps its node counter. Those, and only those, may remain; `edm cleanup` removes
     // them.
     edm_ipc::release_domain_if_unused(p.settings()).unwrap();
     let nodes = edm_ipc::list_nodes(p.settings()).unwrap();
     assert!(
-        nodes
-            .iter()
-            .all(|n| n.liveness == edm_ipc::NodeLiveness::Undefined),
-        "only half-created or half-cleaned nodes remain: {nodes:?}"
+        nodes.iter().all(|n| n.pid.is_none()
+            && matches!(
+                n.liveness,
+                edm_ipc::NodeLiveness::Undefined | edm_ipc::NodeLiveness::Dead
+            )),
+        "only half-created or half-cleaned nodes (no details) remain: {nodes:?}"
     );
     let left = p.all_files();
     assert!(
