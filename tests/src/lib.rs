@@ -192,6 +192,18 @@ impl Pipeline {
     }
 }
 
+/// iceoryx2 0.10's remnant of a node two processes cleaned at once, or one SIGKILLed while it
+/// was being created: node files without details (no process named), seen as an `undefined`
+/// or a `dead` node that no dead-node cleanup removes again; `edm cleanup` does
+/// (RELIABILITY.md).
+pub fn is_detailless_remnant(node: &edm_ipc::NodeInfo) -> bool {
+    node.pid.is_none()
+        && matches!(
+            node.liveness,
+            edm_ipc::NodeLiveness::Undefined | edm_ipc::NodeLiveness::Dead
+        )
+}
+
 /// Polls `condition` every 5 ms until it holds or `timeout` passes; returns whether it held.
 pub fn wait_until(timeout: Duration, mut condition: impl FnMut() -> bool) -> bool {
     let start = Instant::now();

@@ -344,11 +344,9 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
     edm_ipc::release_domain_if_unused(p.settings()).unwrap();
     let nodes = edm_ipc::list_nodes(p.settings()).unwrap();
     assert!(
-        nodes.iter().all(|n| n.pid.is_none()
-            && matches!(
-                n.liveness,
-                edm_ipc::NodeLiveness::Undefined | edm_ipc::NodeLiveness::Dead
-            )),
+        nodes
+            .iter()
+            .all(edm_integration_tests::is_detailless_remnant),
         "only half-created or half-cleaned nodes (no details) remain: {nodes:?}"
     );
     let left = p.all_files();

@@ -115,8 +115,9 @@ fn a_second_instance_of_each_role_refuses_naming_the_first_and_a_dead_ones_place
     // remain; `edm cleanup` removes them.
     let nodes = list_nodes(p.settings()).unwrap();
     assert!(
-        nodes.iter().all(|n| n.pid.is_none()
-            && matches!(n.liveness, NodeLiveness::Undefined | NodeLiveness::Dead)),
+        nodes
+            .iter()
+            .all(edm_integration_tests::is_detailless_remnant),
         "{nodes:?}"
     );
     if !p.leftovers().is_empty() {

@@ -26,10 +26,7 @@ pub fn evaluate(
     ws: &mut Workspace,
     state: JointState<'_>,
 ) -> Result<(), KernelError> {
-    ws.check_model(model)?;
-    check_vector("q", state.q, ws.n)?;
-    check_vector("qd", state.qd, ws.n)?;
-    check_vector("qdd", state.qdd, ws.n)?;
+    check_inputs(model, ws, &state)?;
     passes(ws, state)
 }
 
@@ -43,11 +40,17 @@ pub fn evaluate_baseline(
     ws: &mut Workspace,
     state: JointState<'_>,
 ) -> Result<(), KernelError> {
+    check_inputs(model, ws, &state)?;
+    passes_with::<Separate>(ws, state)
+}
+
+/// The checks both paths make first: the workspace is the model's, every vector has the
+/// model's length and is finite.
+fn check_inputs(model: &Model, ws: &Workspace, state: &JointState<'_>) -> Result<(), KernelError> {
     ws.check_model(model)?;
     check_vector("q", state.q, ws.n)?;
     check_vector("qd", state.qd, ws.n)?;
-    check_vector("qdd", state.qdd, ws.n)?;
-    passes_with::<Separate>(ws, state)
+    check_vector("qdd", state.qdd, ws.n)
 }
 
 /// The passes, compiled twice: for the baseline x86-64 CPU and, chosen once at run time
