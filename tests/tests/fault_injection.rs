@@ -4,7 +4,8 @@
 //!
 //! Checked all along, by a monitor in this test that reads every sample it receives:
 //! nothing non-finite is ever published; a wheel command in feed-forward mode never comes
-//! from a joint command older than the stale timeout (plus a delivery allowance); no
+//! from a joint command stamped longer ago than the stale timeout (the service's stamp-age
+//! rule, `loop.stale_from_stamp`, checked exactly: wheel command stamp − command stamp); no
 //! survivor dies or stalls when another process is killed (its own counter — health cycles,
 //! simulation steps, command sequence numbers — advances in every round); every restarted
 //! process starts (the role is free again after a SIGKILL). At the end a SIGTERM stops every
@@ -34,10 +35,6 @@ const SECOND: Duration = Duration::from_secs(1);
 /// The service's stale timeout (ms): `loop.stale_timeout_ms` of the built-in
 /// `configs/disturbance/default.toml`, which the service runs with here.
 const STALE_MS: u64 = 100;
-/// Delivery allowance on top of the stale timeout: the commander stamps a command before it
-/// publishes it and the service accepts it at its next cycle; on a loaded machine either can
-/// be descheduled for a while (ns).
-const DELIVERY_ALLOWANCE_NS: u64 = 100_000_000;
 
 const ROLES: [&str; 5] = ["service", "simulator", "commander", "monitor", "planner"];
 
@@ -129,7 +126,7 @@ fn check_wheel(seen: &Seen, w: &WheelCommand) {
         let age = w.compute_stamp_ns.saturating_sub(w.command_stamp_ns);
         seen.max_feedforward_age_ns
             .fetch_max(age, Ordering::Relaxed);
-        if age > STALE_MS * 1_000_000 + DELIVERY_ALLOWANCE_NS {
+        if age > STALE_MS * 1_000_000 {
             seen.violation(
                 &seen.stale_torque,
                 format!("feed-forward from a command {age} ns old: {w:?}"),
@@ -357,9 +354,10 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
         "no segment but the node counter remains: {left:?}"
     );
     eprintln!(
-        "after the final SIGTERM: {} undefined node(s), {} file(s) left",
+        "after the final SIGTERM: {} undefined node(s), {} file(s) left: {:?}",
         nodes.len(),
-        left.len()
+        left.len(),
+        left.iter().collect::<Vec<_>>()
     );
     let cleanup = p.spawn("edm", &["cleanup"]);
     assert_eq!(

@@ -352,6 +352,7 @@ pub fn interface() -> Result<Interface, InterfaceError> {
     let l = &service.loop_settings;
     let timings = Timings {
         stale_timeout_ns: l.stale_timeout_ns,
+        stale_from_stamp: l.stale_from_stamp,
         event_min_interval_ns: l.event_min_interval_ns,
         housekeeping_interval_ns: l.housekeeping_interval_ns,
         health_period_ns: l.health_period_ns,

@@ -8,6 +8,8 @@ use crate::model::{Iceoryx2Doc, RpcDoc, RuleDoc, TopicDoc};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Timings {
     pub stale_timeout_ns: u64,
+    /// The stale timeout also counts from the newest command's stamp.
+    pub stale_from_stamp: bool,
     pub event_min_interval_ns: u64,
     pub housekeeping_interval_ns: u64,
     pub health_period_ns: u64,
@@ -188,12 +190,26 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
             "stale",
             "Stale commands give the safe output",
             format!(
-                "No accepted command for {}: the service switches to the safe output (output_mode \
-                 safe_zero, zero feedforward torque), counts it in Health.stale_events and \
-                 stale_cycles and publishes commands_stale; the next accepted command resumes \
-                 (commands_resumed). A commander must publish at least every {}.",
+                "No accepted command for {}{}: the service switches to the safe output \
+                 (output_mode safe_zero, zero feedforward torque), counts it in \
+                 Health.stale_events and stale_cycles and publishes commands_stale (its value: \
+                 the age in s); the next accepted command that is itself fresh resumes \
+                 (commands_resumed). A commander must publish at least every {}{}.",
                 ms(t.stale_timeout_ns),
-                ms(t.stale_timeout_ns)
+                if t.stale_from_stamp {
+                    ", or the newest accepted command's stamp_ns older than that on the \
+                     service's CLOCK_MONOTONIC (so no feedforward torque comes from a command \
+                     stamped longer ago, however late it was delivered)"
+                } else {
+                    ""
+                },
+                ms(t.stale_timeout_ns),
+                if t.stale_from_stamp {
+                    ", stamping with CLOCK_MONOTONIC of the service's host (a commander on \
+                     another clock needs loop.stale_from_stamp = false)"
+                } else {
+                    ""
+                }
             ),
         ),
         rule(

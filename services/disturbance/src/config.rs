@@ -48,6 +48,7 @@ struct LoopFile {
     rate_hz: f64,
     wait: WaitStrategy,
     stale_timeout_ms: f64,
+    stale_from_stamp: bool,
     health_rate_hz: f64,
     event_min_interval_ms: f64,
     housekeeping_interval_ms: f64,
@@ -65,6 +66,7 @@ impl Default for LoopFile {
             rate_hz: 1000.0,
             wait: WaitStrategy::Waitset,
             stale_timeout_ms: 100.0,
+            stale_from_stamp: true,
             health_rate_hz: 10.0,
             event_min_interval_ms: 200.0,
             housekeeping_interval_ms: 10.0,
@@ -176,7 +178,14 @@ pub struct LoopSettings {
     /// Timer mode: period (ns).
     pub period_ns: u64,
     pub wait: WaitStrategy,
+    /// No accepted command for this long (ns since its receipt, and, with
+    /// `stale_from_stamp`, since its `stamp_ns`): the safe output.
     pub stale_timeout_ns: u64,
+    /// The stale timeout also counts from the newest accepted command's own `stamp_ns`
+    /// (`CLOCK_MONOTONIC` of this host), so no feed-forward torque comes from a command
+    /// stamped longer ago than the timeout, however late it was delivered. Off only for
+    /// commanders whose stamps are not on this host's clock (another host).
+    pub stale_from_stamp: bool,
     pub health_period_ns: u64,
     pub event_min_interval_ns: u64,
     pub housekeeping_interval_ns: u64,
@@ -282,6 +291,7 @@ impl ServiceConfig {
             period_ns: (1e9 / l.rate_hz).round() as u64,
             wait: l.wait,
             stale_timeout_ns: positive_ms("loop.stale_timeout_ms", l.stale_timeout_ms)?,
+            stale_from_stamp: l.stale_from_stamp,
             health_period_ns: (1e9 / l.health_rate_hz).round() as u64,
             event_min_interval_ns: positive_ms(
                 "loop.event_min_interval_ms",

@@ -40,11 +40,15 @@ pub struct DisturbanceCycle {
     wheels_name: String,
     events: EventQueue,
     stale_timeout_ns: u64,
+    /// The stale timeout also counts from the newest accepted command's stamp.
+    stale_from_stamp: bool,
     started_ns: u64,
     /// The newest accepted command not yet computed.
     pending: Option<JointCommand>,
     pending_telemetry: Option<WheelTelemetry>,
     last_accept_ns: Option<u64>,
+    /// `stamp_ns` of the newest accepted command (`CLOCK_MONOTONIC`, ns).
+    last_accept_stamp_ns: Option<u64>,
     last_step_ns: Option<u64>,
     stale: bool,
     last_compute_ok: bool,
@@ -93,10 +97,12 @@ impl DisturbanceCycle {
                 config.loop_settings.event_min_interval_ns,
             ),
             stale_timeout_ns: config.loop_settings.stale_timeout_ns,
+            stale_from_stamp: config.loop_settings.stale_from_stamp,
             started_ns: now_ns,
             pending: None,
             pending_telemetry: None,
             last_accept_ns: None,
+            last_accept_stamp_ns: None,
             last_step_ns: None,
             stale: false,
             last_compute_ok: true,
@@ -120,6 +126,7 @@ impl DisturbanceCycle {
             Ok(()) => {
                 self.pending = Some(*cmd);
                 self.last_accept_ns = Some(now_ns);
+                self.last_accept_stamp_ns = Some(cmd.stamp_ns);
                 self.health.commands_accepted += 1;
             }
             Err(reason) => record_rejection(
@@ -152,8 +159,8 @@ impl DisturbanceCycle {
         self.last_step_ns = Some(now_ns);
         self.health.cycles += 1;
 
-        let since = self.last_accept_ns.unwrap_or(self.started_ns);
-        let stale_now = now_ns.saturating_sub(since) > self.stale_timeout_ns;
+        let age_ns = self.command_age_ns(now_ns);
+        let stale_now = age_ns > self.stale_timeout_ns;
         if stale_now && !self.stale {
             self.stale = true;
             self.health.stale_events += 1;
@@ -163,13 +170,14 @@ impl DisturbanceCycle {
                 now_ns,
                 Occurrence::new(EventCode::CommandsStale, Severity::Warning)
                     .sequence(self.report.command_sequence)
-                    .value(now_ns.saturating_sub(since) as f64 * 1e-9),
+                    .value(age_ns as f64 * 1e-9),
             );
         }
 
         let mut report_fresh = false;
         if let Some(cmd) = self.pending.take() {
-            if self.stale {
+            // A new command resumes only if it is itself fresh (by receipt and stamp).
+            if self.stale && !stale_now {
                 self.stale = false;
                 self.events.push(
                     now_ns,
@@ -197,6 +205,17 @@ impl DisturbanceCycle {
         self.finish_wheel_command(now_ns, mode);
         self.health.output_mode = mode.code();
         StepOutcome { report_fresh, mode }
+    }
+
+    /// How old the newest accepted command is at `now_ns` (ns): since its receipt (since the
+    /// start before the first) and, with `stale_from_stamp`, since its own stamp, whichever
+    /// is older. A stamp ahead of `now_ns` counts as age 0.
+    fn command_age_ns(&self, now_ns: u64) -> u64 {
+        let since_receipt = now_ns.saturating_sub(self.last_accept_ns.unwrap_or(self.started_ns));
+        match self.last_accept_stamp_ns {
+            Some(stamp) if self.stale_from_stamp => since_receipt.max(now_ns.saturating_sub(stamp)),
+            _ => since_receipt,
+        }
     }
 
     /// Kernel evaluation and the wheel command for one accepted command. Returns false (and

@@ -14,9 +14,14 @@ fn setup() -> (DisturbanceCycle, ServiceConfig) {
 }
 
 fn cmd(seq: u64) -> JointCommand {
+    cmd_stamped(seq, seq * 1000)
+}
+
+/// Command `seq` stamped `stamp_ns` (the time its sample holds for, on the service's clock).
+fn cmd_stamped(seq: u64, stamp_ns: u64) -> JointCommand {
     JointCommand::new(
         seq,
-        seq * 1000,
+        stamp_ns,
         &[0.3, -0.4, 0.9],
         &[0.2, 0.1, -0.3],
         &[0.5, -1.0, 0.2],
@@ -82,7 +87,7 @@ fn commands_go_stale_to_zero_feedforward_and_resume() {
     let stale = config.loop_settings.stale_timeout_ns;
     // Before any command: the safe output.
     assert_eq!(cycle.step(1_000).mode, OutputMode::SafeZero);
-    cycle.offer_command(&cmd(1), 2_000);
+    cycle.offer_command(&cmd_stamped(1, 2_000), 2_000);
     assert_eq!(cycle.step(2_000).mode, OutputMode::Feedforward);
     assert!(cycle.wheel_command().applied().iter().any(|u| *u != 0.0));
     // Held between commands, within the timeout.
@@ -100,13 +105,13 @@ fn commands_go_stale_to_zero_feedforward_and_resume() {
     // The same commander resumes: its sequence outlives the pause (1 again is a duplicate,
     // counted), and its next number resumes the output.
     cycle.clear_events();
-    cycle.offer_command(&cmd(1), 3 * stale);
+    cycle.offer_command(&cmd_stamped(1, 3 * stale), 3 * stale);
     assert_eq!(cycle.step(3 * stale).mode, OutputMode::SafeZero);
     let duplicates = |c: &mut DisturbanceCycle| {
         c.health(0).rejected_by_reason[CommandRejection::DuplicateSequence.code() as usize]
     };
     assert_eq!(duplicates(&mut cycle), 1);
-    cycle.offer_command(&cmd(2), 3 * stale + 1);
+    cycle.offer_command(&cmd_stamped(2, 3 * stale + 1), 3 * stale + 1);
     assert_eq!(cycle.step(3 * stale + 1).mode, OutputMode::Feedforward);
     assert!(
         cycle
@@ -116,13 +121,93 @@ fn commands_go_stale_to_zero_feedforward_and_resume() {
     );
     // Only a commander that leaves frees the numbering: a new one may start again at 1.
     cycle.reset_command_sequence();
-    cycle.offer_command(&cmd(1), 3 * stale + 2);
+    cycle.offer_command(&cmd_stamped(1, 3 * stale + 2), 3 * stale + 2);
     assert_eq!(cycle.step(3 * stale + 2).mode, OutputMode::Feedforward);
     assert_eq!(cycle.report().command_sequence, 1);
     assert_eq!(duplicates(&mut cycle), 1);
     assert_eq!(
         cycle.health(0).rejected_by_reason[CommandRejection::OutOfOrderSequence.code() as usize],
         0
+    );
+}
+
+#[test]
+fn a_command_stamped_longer_ago_than_the_timeout_gives_the_safe_output_however_late_it_came() {
+    let (mut cycle, config) = setup();
+    let stale = config.loop_settings.stale_timeout_ns;
+    assert!(config.loop_settings.stale_from_stamp, "the built-in default");
+    let t = 10 * stale;
+    // Received just now, but stamped a timeout and a nanosecond ago (a link or a queue that
+    // held it): no feed-forward from it, a stale event carrying its age.
+    cycle.offer_command(&cmd_stamped(1, t - stale - 1), t);
+    let out = cycle.step(t);
+    assert_eq!(out.mode, OutputMode::SafeZero);
+    assert!(cycle.wheel_command().torque_b_nm.iter().all(|x| *x == 0.0));
+    let stale_event = cycle
+        .events()
+        .iter()
+        .find(|e| e.code == EventCode::CommandsStale.code())
+        .copied()
+        .expect("a commands_stale event");
+    assert_eq!(stale_event.value, (stale + 1) as f64 * 1e-9);
+    // The report is still computed (it says what the command would disturb).
+    assert!(out.report_fresh);
+    // A command stamped exactly a timeout ago is still fresh and resumes the output.
+    cycle.clear_events();
+    cycle.offer_command(&cmd_stamped(2, t + 5 - stale), t + 5);
+    assert_eq!(cycle.step(t + 5).mode, OutputMode::Feedforward);
+    assert!(
+        cycle
+            .events()
+            .iter()
+            .any(|e| e.code == EventCode::CommandsResumed.code())
+    );
+    // Held: it goes stale one timeout after its stamp, although it was received later.
+    assert_eq!(cycle.step(t + 5).mode, OutputMode::Feedforward);
+    assert_eq!(cycle.step(t + 6).mode, OutputMode::SafeZero);
+}
+
+#[test]
+fn feed_forward_never_comes_from_a_command_stamped_longer_ago_than_the_timeout() {
+    // Commands stamped when sent and delivered after a random delay (0 to 2 timeouts), the
+    // cycle stepped at random times: every feed-forward output's command stamp is within the
+    // timeout of the output's stamp; with stale_from_stamp off, the same run holds some
+    // older ones (so this check can fail).
+    let run = |from_stamp: bool| {
+        let model = edm_model::builtin::resolve("table2_three_link")
+            .unwrap()
+            .model;
+        let mut config = ServiceConfig::builtin().unwrap();
+        config.loop_settings.stale_from_stamp = from_stamp;
+        let stale = config.loop_settings.stale_timeout_ns;
+        let mut cycle = DisturbanceCycle::new(model, &config, 0).unwrap();
+        let mut rng = edm_testkit::random::Seeded::new(17);
+        let mut below = |n: u64| rng.below(n as usize) as u64;
+        let (mut now, mut worst, mut feedforward) = (stale, 0u64, 0u32);
+        for seq in 1..=2000u64 {
+            let sent = now;
+            now += below(stale / 4);
+            let delivered = sent + below(2 * stale);
+            now = now.max(delivered);
+            cycle.offer_command(&cmd_stamped(seq, sent), now);
+            for _ in 0..3 {
+                if cycle.step(now).mode == OutputMode::Feedforward {
+                    let w = cycle.wheel_command();
+                    worst = worst.max(w.compute_stamp_ns - w.command_stamp_ns);
+                    feedforward += 1;
+                }
+                now += below(stale / 2);
+            }
+        }
+        (worst, feedforward, stale)
+    };
+    let (worst, feedforward, stale) = run(true);
+    assert!(feedforward > 100, "the run had feed-forward outputs: {feedforward}");
+    assert!(worst <= stale, "feed-forward from a command {worst} ns old");
+    let (worst_by_receipt, _, _) = run(false);
+    assert!(
+        worst_by_receipt > stale,
+        "by receipt only, late deliveries give older feed-forward ({worst_by_receipt} ns)"
     );
 }
 
