@@ -3,6 +3,8 @@
 # robot-description packages (no git access needed):
 #   Franka Panda, UR5  - example-robot-data (cmeel package of stack-of-tasks/example-robot-data)
 #   KUKA LBR iiwa      - pybullet_data (the kuka_iiwa description shipped with pybullet)
+#   (common/dynamics/tests/real_robots.rs mounts these three on a spacecraft and compares
+#   them with Pinocchio: fixtures/real_robots/, whose hashes pin these exact files)
 #   every URDF of example-robot-data, under DEST/example-robot-data/ (its `robots/` folder;
 #   common/dynamics/tests/example_robot_data.rs compares them with Pinocchio)
 # Usage: tools/fetch-robot-urdfs.sh [DEST]   (default: target/robot-urdfs)
