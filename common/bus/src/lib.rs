@@ -231,23 +231,34 @@ pub enum QueryError {
 
 /// Asks the pipeline's disturbance service for its model, wheels and limits
 /// ([`ModelInfoResponse`]), waiting up to `timeout` for the service to appear (it may be
-/// starting at the same time) and for its answer.
+/// starting at the same time) and for its answer. A service that goes away while it is asked
+/// (it died or is being restarted) is asked again, within the same `timeout`.
 pub fn query_model_info(bus: &Bus<'_>, timeout: Duration) -> Result<ModelInfoResponse, QueryError> {
     let topic = bus.topics().name(Topic::ModelInfo);
-    let client = bus.model_info_client()?;
     let start = std::time::Instant::now();
-    while client.server_count() == 0 {
-        if start.elapsed() >= timeout {
-            return Err(QueryError::NoServer { topic, timeout });
+    loop {
+        // A new client per attempt: one whose server went away keeps seeing it gone.
+        let client = bus.model_info_client()?;
+        while client.server_count() == 0 {
+            if start.elapsed() >= timeout {
+                return Err(QueryError::NoServer { topic, timeout });
+            }
+            std::thread::sleep(Duration::from_millis(10));
         }
-        std::thread::sleep(Duration::from_millis(10));
+        let left = timeout
+            .saturating_sub(start.elapsed())
+            .max(Duration::from_millis(100));
+        match client.call(ModelInfoRequest { reserved: 0 }, left) {
+            Ok(info) => return Ok(info),
+            // The server went between the count and the answer: wait for the next one.
+            Err(edm_ipc::RpcCallError::Disconnected | edm_ipc::RpcCallError::NoServer)
+                if start.elapsed() < timeout =>
+            {
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            Err(source) => return Err(QueryError::Call { topic, source }),
+        }
     }
-    let left = timeout
-        .saturating_sub(start.elapsed())
-        .max(Duration::from_millis(100));
-    client
-        .call(ModelInfoRequest { reserved: 0 }, left)
-        .map_err(|source| QueryError::Call { topic, source })
 }
 
 #[cfg(test)]
@@ -299,6 +310,44 @@ mod tests {
                 std::thread::sleep(Duration::from_millis(1));
             }
             assert_eq!(asker.join().unwrap().unwrap(), 3);
+        });
+    }
+
+    #[test]
+    fn a_service_that_goes_away_while_asked_is_asked_again() {
+        // The first server takes the question and goes without answering (a service killed
+        // or restarted mid-answer); the asker waits for the next server and gets its answer.
+        let domain = TestDomain::new().unwrap();
+        let node = IpcNode::create("bus-test", domain.settings()).unwrap();
+        let bus = Bus::new(&node, "q2").unwrap();
+        let mut answer = ModelInfoResponse::ZERO;
+        answer.dof = 5;
+        std::thread::scope(|s| {
+            let first = bus.model_info_server().unwrap();
+            let asker = s.spawn(|| {
+                let node = IpcNode::create("bus-asker", domain.settings()).unwrap();
+                let bus = Bus::new(&node, "q2").unwrap();
+                query_model_info(&bus, Duration::from_secs(20)).map(|r| r.dof)
+            });
+            let held = loop {
+                if let Some(held) = first.take().unwrap() {
+                    break held;
+                }
+                assert!(
+                    !asker.is_finished(),
+                    "the asker gave up: {:?}",
+                    asker.join()
+                );
+                std::thread::sleep(Duration::from_millis(1));
+            };
+            drop(held);
+            drop(first);
+            let second = bus.model_info_server().unwrap();
+            while !asker.is_finished() {
+                second.serve(|_| answer).unwrap();
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            assert_eq!(asker.join().unwrap().unwrap(), 5);
         });
     }
 }

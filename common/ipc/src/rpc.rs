@@ -166,6 +166,9 @@ pub enum RpcCallError {
     Timeout(Duration),
 }
 
+/// How often a waiting [`RpcClient::call`] checks that its server is still there.
+pub const DISCONNECT_CHECK: Duration = Duration::from_millis(20);
+
 #[derive(Debug)]
 struct RpcServices<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static> {
     rpc: request_response::PortFactory<Ipc, Req, u128, Resp, ()>,
@@ -499,8 +502,11 @@ impl<Req: Debug + ZeroCopySend + 'static, Resp: Debug + ZeroCopySend + 'static>
             if now >= deadline {
                 return Err(RpcCallError::Timeout(timeout));
             }
+            // A server that goes away does not wake the client: look again at least every
+            // DISCONNECT_CHECK so that a dead server is noticed long before the timeout.
+            let wait = Duration::from_nanos(deadline - now).min(DISCONNECT_CHECK);
             self.listener
-                .timed_wait(|_| {}, Duration::from_nanos(deadline - now))
+                .timed_wait(|_| {}, wait)
                 .map_err(RpcCallError::Wait)?;
         }
     }
