@@ -54,6 +54,28 @@ fn tail(text: &str) -> &str {
     &text[at..]
 }
 
+/// Every thread's stack of a stalled process (gdb), for the failure message; what went wrong
+/// if gdb is missing or not allowed.
+fn backtraces(pid: i32) -> String {
+    match std::process::Command::new("gdb")
+        .args([
+            "-batch",
+            "-p",
+            &pid.to_string(),
+            "-ex",
+            "thread apply all bt 30",
+        ])
+        .output()
+    {
+        Ok(out) => {
+            let text = String::from_utf8_lossy(&out.stdout);
+            let from = text.find("Thread ").unwrap_or(0);
+            text[from..].chars().take(20_000).collect()
+        }
+        Err(e) => format!("(gdb -p {pid} could not run: {e})"),
+    }
+}
+
 fn start(p: &mut Pipeline, role: &str) -> usize {
     let prefix = p.prefix.clone();
     let common = ["--prefix", prefix.as_str()];
@@ -284,12 +306,16 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
             // and the monitor read what others publish: they must not stall either.)
             if let (Some(b), Some(now)) = (before[r], progress(&seen, role)) {
                 let moved = now != b || wait_until(5 * SECOND, || progress(&seen, role) != Some(b));
-                let stderr = tail(&p.process(index[r]).stderr()).to_owned();
-                assert!(
-                    moved,
-                    "round {rounds}: {role} stalled at {b} after {} was killed; its stderr:\n{stderr}",
-                    ROLES[victim]
-                );
+                if !moved {
+                    let proc = p.process(index[r]);
+                    panic!(
+                        "round {rounds}: {role} stalled at {b} after {} was killed; its stderr:\n{}\n\
+                         its threads:\n{}",
+                        ROLES[victim],
+                        tail(&proc.stderr()),
+                        backtraces(proc.pid())
+                    );
+                }
             }
         }
     }

@@ -261,7 +261,7 @@ fn stream(args: &CommandArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result
         edm_msgs::MAX_JOINTS
     );
     let source = read_source(args, &model)?;
-    let publisher = bus.publisher::<JointCommand>()?;
+    let publisher = bus.open(Bus::publisher::<JointCommand>)?;
     let period_ns = (1e9 / args.rate).round() as u64;
     let timer = PeriodicTimer::new(period_ns)?;
     let duration = match (args.duration, args.repeat, source.period()) {

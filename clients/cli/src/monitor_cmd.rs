@@ -76,12 +76,16 @@ pub(crate) fn run(args: MonitorArgs) -> anyhow::Result<()> {
 fn monitor(args: &MonitorArgs, settings: &edm_ipc::IpcSettings) -> anyhow::Result<()> {
     let node = IpcNode::create("edm-monitor", settings)?;
     let bus = Bus::new(&node, &args.pipeline.prefix)?;
-    let reports = bus.subscriber::<DisturbanceReport>()?;
-    let wheels = bus.subscriber::<WheelCommand>()?;
-    let warnings = bus.subscriber::<SaturationWarning>()?;
-    let events = bus.subscriber::<Event>()?;
-    let health = bus.subscriber::<Health>()?;
-    let sim = bus.subscriber::<SimState>()?;
+    let (reports, wheels, warnings, events, health, sim) = bus.open(|bus| {
+        Ok((
+            bus.subscriber::<DisturbanceReport>()?,
+            bus.subscriber::<WheelCommand>()?,
+            bus.subscriber::<SaturationWarning>()?,
+            bus.subscriber::<Event>()?,
+            bus.subscriber::<Health>()?,
+            bus.subscriber::<SimState>()?,
+        ))
+    })?;
     let rate = args.max_rate.unwrap_or(match args.format {
         Format::Text => 5.0,
         Format::Json => f64::INFINITY,

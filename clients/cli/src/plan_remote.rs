@@ -129,7 +129,7 @@ pub(crate) fn plan_via_planner(
     let outcome = {
         let node = IpcNode::create("edm-plan", &settings)?;
         let bus = Bus::new(&node, &pipeline.prefix)?;
-        let client = bus.plan_client()?;
+        let client = bus.open(Bus::plan_client)?;
         let found = wait_for(FIND_TIMEOUT, || client.server_count() > 0);
         if !found {
             bail!(

@@ -73,7 +73,7 @@ fn publish(
 ) -> anyhow::Result<u64> {
     let node = IpcNode::create("edm-replay", settings)?;
     let bus = Bus::new(&node, &args.pipeline.prefix)?;
-    let publisher = bus.publisher::<JointCommand>()?;
+    let publisher = bus.open(Bus::publisher::<JointCommand>)?;
     let first_stamp = commands[0].value.stamp_ns;
     let span = commands.iter().map(|c| c.value.sequence).max().unwrap_or(0);
     let mut sent = 0u64;

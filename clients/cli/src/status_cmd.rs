@@ -75,9 +75,13 @@ pub(crate) fn run(args: StatusArgs) -> anyhow::Result<ExitCode> {
 fn status(args: &StatusArgs, settings: &IpcSettings) -> anyhow::Result<ExitCode> {
     let node = IpcNode::create("edm-status", settings)?;
     let bus = Bus::new(&node, &args.pipeline.prefix)?;
-    let health_sub = bus.subscriber::<Health>()?;
-    let saturation_sub = bus.subscriber::<SaturationWarning>()?;
-    let info_client = bus.model_info_client()?;
+    let (health_sub, saturation_sub, info_client) = bus.open(|bus| {
+        Ok((
+            bus.subscriber::<Health>()?,
+            bus.subscriber::<SaturationWarning>()?,
+            bus.model_info_client()?,
+        ))
+    })?;
     let timeout = Duration::from_secs_f64(args.timeout);
     let timeout_ns = timeout.as_nanos() as u64;
     let thresholds = Thresholds {

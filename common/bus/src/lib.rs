@@ -109,6 +109,15 @@ pub enum BusError {
     },
 }
 
+/// How often [`Bus::open`] tries when a service hangs in creation.
+pub const OPEN_ATTEMPTS: u32 = 4;
+
+/// Whether opening failed because a service hangs in creation (iceoryx2's open errors of
+/// every messaging pattern carry a `HangsInCreation` variant; its Debug names it).
+fn hangs_in_creation(e: &BusError) -> bool {
+    format!("{e:?}").contains("HangsInCreation")
+}
+
 /// Ports of one pipeline (one namespace prefix) on one node.
 #[derive(Debug)]
 pub struct Bus<'n> {
@@ -131,6 +140,36 @@ impl<'n> Bus<'n> {
 
     pub fn node(&self) -> &IpcNode {
         self.node
+    }
+
+    /// Opens ports with `open`, surviving a service left half-made.
+    ///
+    /// A process SIGKILLed while it created a service leaves that service half-made, and
+    /// iceoryx2 0.10 then answers every open of it with `HangsInCreation` (after waiting its
+    /// creation timeout) for ever. Then the hung static configs of the domain are removed
+    /// ([`edm_ipc::dead_domain::remove_hung_services`]: still mode 0600 and older than the
+    /// creation timeout) and `open` is called again, up to [`OPEN_ATTEMPTS`] times; ports it
+    /// opened before the failure were dropped with it.
+    pub fn open<P>(
+        &self,
+        mut open: impl FnMut(&Bus<'n>) -> Result<P, BusError>,
+    ) -> Result<P, BusError> {
+        let settings = self.node.settings();
+        let hung_age = settings.config().global.creation_timeout;
+        let mut attempt = 1;
+        loop {
+            match open(self) {
+                Err(e) if attempt < OPEN_ATTEMPTS && hangs_in_creation(&e) => {
+                    let removed = edm_ipc::dead_domain::remove_hung_services(settings, hung_age);
+                    tracing::warn!(
+                        "a service hangs in creation (its creator was killed): removed {removed:?}, \
+                         opening the ports again"
+                    );
+                    attempt += 1;
+                }
+                other => return other,
+            }
+        }
     }
 
     /// A publisher of `T` on its topic.
@@ -238,7 +277,7 @@ pub fn query_model_info(bus: &Bus<'_>, timeout: Duration) -> Result<ModelInfoRes
     let start = std::time::Instant::now();
     loop {
         // A new client per attempt: one whose server went away keeps seeing it gone.
-        let client = bus.model_info_client()?;
+        let client = bus.open(Bus::model_info_client)?;
         while client.server_count() == 0 {
             if start.elapsed() >= timeout {
                 return Err(QueryError::NoServer { topic, timeout });

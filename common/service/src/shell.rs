@@ -12,15 +12,6 @@ use edm_os::now_ns;
 use crate::error::ShellError;
 use crate::instance::InstanceClaim;
 
-/// How often [`Shell::open`] tries when a service hangs in creation.
-pub const OPEN_ATTEMPTS: u32 = 4;
-
-/// Whether opening failed because a service hangs in creation (iceoryx2's open errors of
-/// every messaging pattern carry a `HangsInCreation` variant; its Debug names it).
-fn hangs_in_creation(e: &BusError) -> bool {
-    format!("{e:?}").contains("HangsInCreation")
-}
-
 /// The janitor's dead-node cleanup period when a process has no setting of its own (ns).
 pub const DEFAULT_DEAD_NODE_CLEANUP_NS: u64 = 500_000_000;
 
@@ -126,34 +117,14 @@ impl Shell {
         self.startup_cleaned
     }
 
-    /// Opens ports: `open` gets the pipeline's bus on this process's node.
-    ///
-    /// A process SIGKILLed while it created a service leaves that service half-made, and
-    /// iceoryx2 0.10 then answers every open of it with `HangsInCreation` (after waiting its
-    /// creation timeout) for ever. Then the hung static configs of the domain are removed
-    /// ([`edm_ipc::dead_domain::remove_hung_services`]) and `open` is called again, up to
-    /// [`OPEN_ATTEMPTS`] times; ports it opened before the failure were dropped with it.
+    /// Opens ports: `open` gets the pipeline's bus on this process's node; a service left
+    /// half-made by a killed creator is removed and opened again ([`Bus::open`]).
     pub fn open<P>(
         &self,
-        mut open: impl FnMut(&Bus<'_>) -> Result<P, BusError>,
+        open: impl FnMut(&Bus<'_>) -> Result<P, BusError>,
     ) -> Result<P, ShellError> {
         let bus = Bus::new(&self.node, &self.prefix)?;
-        let hung_age = self.settings.config().global.creation_timeout;
-        let mut attempt = 1;
-        loop {
-            match open(&bus) {
-                Err(e) if attempt < OPEN_ATTEMPTS && hangs_in_creation(&e) => {
-                    let removed =
-                        edm_ipc::dead_domain::remove_hung_services(&self.settings, hung_age);
-                    tracing::warn!(
-                        "a service hangs in creation (its creator was killed): removed {removed:?}, \
-                         opening the ports again"
-                    );
-                    attempt += 1;
-                }
-                other => return Ok(other?),
-            }
-        }
+        Ok(bus.open(open)?)
     }
 
     /// Starts the background dead-node cleanup (a pass every `interval_ns`, removals logged);
