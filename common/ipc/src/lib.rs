@@ -69,6 +69,7 @@
 pub mod cleanup;
 pub mod compat;
 pub mod dead_domain;
+pub mod global_config;
 pub mod janitor;
 pub mod node;
 pub mod permissions;

@@ -144,6 +144,9 @@ pub const CLEANUP_TIMEOUT: Duration = Duration::from_secs(1);
 /// left in /dev/shm and the root path, and its ports in live services). Waits up to
 /// [`CLEANUP_TIMEOUT`] per node when another thread or process is cleaning it.
 pub fn cleanup_dead_nodes(settings: &IpcSettings) -> Result<DeadNodeCleanup, NodeListError> {
+    // Without it, a dead node whose details file is gone is "cleaned" in iceoryx2's default
+    // domain and stays (see crate::global_config).
+    crate::global_config::adopt_once(settings);
     let mut dead = Vec::new();
     Node::<Ipc>::list(settings.config(), |state| {
         if let NodeState::Dead(view) = &state {
