@@ -58,6 +58,7 @@ fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let options = edm_model::LoadOptions {
         strict: args.strict,
         balance_inertia: args.balance_inertia,
+        ..edm_model::LoadOptions::default()
     };
     let out = edm_model::builtin::resolve_with(&args.path, &options)?;
     for w in &out.warnings {

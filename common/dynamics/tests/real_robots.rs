@@ -206,7 +206,14 @@ fn real_robot_urdfs_load_on_a_spacecraft_and_conserve_momentum() {
         let out = spacecraft_with(robot, &dir, &tmp, MOUNT_RPY_RAD);
         let model = out.model;
         assert_eq!(model.dof(), dof, "{robot}");
-        assert_eq!(out.warnings.len(), mimics, "{robot}: {:?}", out.warnings);
+        // The mimic warnings; the end-effector choice (the URDF's tool link or a guess) is
+        // not what this test is about.
+        let physical = out
+            .warnings
+            .iter()
+            .filter(|w| !w.is_end_effector_choice())
+            .count();
+        assert_eq!(physical, mimics, "{robot}: {:?}", out.warnings);
         let mut ws = Workspace::new(&model);
         let mut r = rng(61);
         for _ in 0..20 {

@@ -9,7 +9,9 @@ use crate::checks::{check_assembled_finite, check_composite_inertia, check_joint
 use crate::description::{Description, JointType};
 use crate::error::{Location, ModelError, Problem};
 use crate::inertia::{RigidInertia, balanced, is_positive_definite};
-use crate::model::{Body, Frame, Joint, JointKind, JointLimits, Model, SPACECRAFT};
+use crate::model::{
+    Body, EndEffectorChoice, Frame, Joint, JointKind, JointLimits, Model, SPACECRAFT,
+};
 
 /// A validated model and what the caller should tell the user about it.
 #[derive(Debug, Clone)]
@@ -183,21 +185,18 @@ pub fn build_model_with(d: &Description, options: &LoadOptions) -> Result<BuildO
         });
     }
 
-    let end_effector = match &d.end_effector {
-        Some(name) => frames.iter().position(|f| &f.name == name).ok_or_else(|| {
-            invalid(
-                d.end_effector_at.as_ref().unwrap_or(&model_at),
-                Problem::UnknownEndEffector(name.clone()),
-            )
-        })?,
-        None => {
-            let tip = tip_of_longest_chain(d, root, &children, &link_index);
-            frames
-                .iter()
-                .position(|f| f.name == d.links[tip].name)
-                .expect("every link has a frame")
-        }
-    };
+    let (end_effector, end_effector_choice, ee_warning) =
+        choose_end_effector(&EndEffectorContext {
+            d,
+            options,
+            root,
+            children: &children,
+            parent_joint: &parent_joint,
+            link_index: &link_index,
+            frames: &frames,
+            bodies: &bodies,
+            model_at: &model_at,
+        })?;
 
     let mut subtree_end: Vec<usize> = (1..=bodies.len()).collect();
     for i in (1..bodies.len()).rev() {
@@ -219,8 +218,11 @@ pub fn build_model_with(d: &Description, options: &LoadOptions) -> Result<BuildO
             }
         })
     }));
+    warnings.extend(ee_warning);
     if options.strict
-        && let Some(w) = warnings.iter().find(|w| !w.is_repair())
+        && let Some(w) = warnings
+            .iter()
+            .find(|w| !w.is_repair() && !w.is_end_effector_choice())
     {
         return Err(w.to_error());
     }
@@ -232,6 +234,7 @@ pub fn build_model_with(d: &Description, options: &LoadOptions) -> Result<BuildO
             joints,
             frames,
             end_effector,
+            end_effector_choice,
             subtree_end,
         },
         warnings,
@@ -460,6 +463,200 @@ impl TreeBuilder<'_> {
             placement: Isometry3::identity(),
         }
     }
+}
+
+/// What [`choose_end_effector`] looks at.
+struct EndEffectorContext<'a> {
+    d: &'a Description,
+    options: &'a LoadOptions,
+    root: usize,
+    children: &'a [Vec<usize>],
+    parent_joint: &'a [Option<usize>],
+    link_index: &'a HashMap<&'a str, usize>,
+    /// Every link's frame (in link order), then the declared frames.
+    frames: &'a [Frame],
+    bodies: &'a [Body],
+    model_at: &'a Location,
+}
+
+/// Link-name endings that mark a tool link (compared without case, as the whole name or
+/// after a `_`): ROS-Industrial's `tool0` and `flange`, MoveIt's `ee_link`, the `_tcp`, `_tip`
+/// and `_tool` of many vendors' descriptions, and this project's `tip` and `tool`.
+const TOOL_LINK_NAMES: &[&str] = &[
+    "end_effector",
+    "endeffector",
+    "ee_link",
+    "eef_link",
+    "ee",
+    "eef",
+    "tcp",
+    "tool0",
+    "tool",
+    "tip",
+    "flange",
+];
+
+/// The name that outranks every other tool-link name (what `edm model export` adds when a
+/// model's end effector would otherwise be ambiguous in URDF).
+pub const END_EFFECTOR_LINK: &str = "end_effector";
+
+/// 0: named exactly [`END_EFFECTOR_LINK`]; 1: another tool-link name; `None`: not a tool link.
+fn tool_link_rank(name: &str) -> Option<u8> {
+    let lower = name.to_ascii_lowercase();
+    if lower == END_EFFECTOR_LINK {
+        return Some(0);
+    }
+    TOOL_LINK_NAMES
+        .iter()
+        .any(|m| {
+            lower == *m
+                || lower
+                    .strip_suffix(m)
+                    .is_some_and(|head| head.ends_with('_'))
+        })
+        .then_some(1)
+}
+
+/// The default end effector, in this order: the load option, the file's `end_effector`, the
+/// one tool link (a link on a fixed joint, or a declared frame, with a tool-link name; of
+/// several on one chain of fixed joints the outermost), several tool links (the one on the
+/// longest chain, warned), the tip of the longest chain (warned).
+fn choose_end_effector(
+    c: &EndEffectorContext,
+) -> Result<(usize, EndEffectorChoice, Option<ModelWarning>), ModelError> {
+    let d = c.d;
+    let named = |name: &str, at: &Location| {
+        c.frames.iter().position(|f| f.name == name).ok_or_else(|| {
+            invalid(
+                at,
+                Problem::UnknownEndEffector {
+                    name: name.to_owned(),
+                    frames: c.frames.iter().map(|f| f.name.clone()).collect(),
+                },
+            )
+        })
+    };
+    if let Some(name) = &c.options.end_effector {
+        let at = Location {
+            file: d.file.clone(),
+            element: format!("end-effector option '{name}'"),
+            line: None,
+        };
+        return Ok((named(name, &at)?, EndEffectorChoice::Option, None));
+    }
+    if let Some(name) = &d.end_effector {
+        let at = d.end_effector_at.as_ref().unwrap_or(c.model_at);
+        return Ok((named(name, at)?, EndEffectorChoice::File, None));
+    }
+
+    // (frame index, the link it hangs from or is, rank); link frames come first, in link order.
+    let depth = chain_depths(d, c.root, c.children, c.link_index);
+    let mut candidates: Vec<(usize, usize, u8)> = Vec::new();
+    for (li, link) in d.links.iter().enumerate() {
+        let fixed = c.parent_joint[li].is_some_and(|j| d.joints[j].joint_type == JointType::Fixed);
+        if let (true, Some(rank)) = (fixed, tool_link_rank(&link.name)) {
+            candidates.push((li, li, rank));
+        }
+    }
+    for (k, f) in d.frames.iter().enumerate() {
+        if let (Some(rank), Some(&link)) =
+            (tool_link_rank(&f.name), c.link_index.get(f.link.as_str()))
+        {
+            candidates.push((d.links.len() + k, link, rank));
+        }
+    }
+    if let Some(best) = candidates.iter().map(|c| c.2).min() {
+        candidates.retain(|c| c.2 == best);
+    }
+    // The outermost: the candidate whose chain to the root passes every other candidate.
+    let ancestors = |link: usize| {
+        let mut seen = HashSet::from([link]);
+        let mut l = link;
+        while let Some(j) = c.parent_joint[l] {
+            l = c.link_index[d.joints[j].parent.as_str()];
+            seen.insert(l);
+        }
+        seen
+    };
+    let is_link_frame = |f: usize| f < d.links.len();
+    let outermost = candidates.iter().find(|&&(f, link, _)| {
+        let up = ancestors(link);
+        candidates.iter().all(|&(g, other, _)| {
+            g == f
+                || (is_link_frame(g) && up.contains(&other) && (other != link || !is_link_frame(f)))
+        })
+    });
+    // The frame with the longest chain (movable joints, then all), then the first declared.
+    let deepest = |frames: &mut dyn Iterator<Item = (usize, usize)>| {
+        frames
+            .map(|(f, link)| {
+                (
+                    depth[link].0,
+                    depth[link].1 + usize::from(!is_link_frame(f)),
+                    f,
+                )
+            })
+            .fold(None, |best: Option<(usize, usize, usize)>, x| match best {
+                Some(b) if (x.0, x.1) <= (b.0, b.1) => Some(b),
+                _ => Some(x),
+            })
+            .map(|(_, _, f)| f)
+    };
+    match (candidates.len(), outermost) {
+        (0, _) => {}
+        (1, _) | (_, Some(_)) => {
+            let f = outermost.map_or(candidates[0].0, |o| o.0);
+            return Ok((f, EndEffectorChoice::Convention, None));
+        }
+        _ => {
+            let chosen =
+                deepest(&mut candidates.iter().map(|&(f, l, _)| (f, l))).unwrap_or(candidates[0].0);
+            let warning = ModelWarning::AmbiguousEndEffector {
+                at: c.model_at.clone(),
+                chosen: c.frames[chosen].name.clone(),
+                candidates: candidates
+                    .iter()
+                    .map(|&(f, _, _)| c.frames[f].name.clone())
+                    .collect(),
+            };
+            return Ok((chosen, EndEffectorChoice::Ambiguous, Some(warning)));
+        }
+    }
+
+    let tip = tip_of_longest_chain(d, c.root, c.children, c.link_index);
+    // Link frames come first, in link order.
+    let frame = &c.frames[tip];
+    let t = frame.placement.translation.vector;
+    let warning = ModelWarning::ImplicitEndEffector {
+        at: c.model_at.clone(),
+        frame: frame.name.clone(),
+        body: c.bodies[frame.body].name.clone(),
+        offset_m: [t.x + 0.0, t.y + 0.0, t.z + 0.0],
+    };
+    Ok((tip, EndEffectorChoice::LongestChain, Some(warning)))
+}
+
+/// Per link: (movable joints, all joints) between it and the root.
+fn chain_depths(
+    d: &Description,
+    root: usize,
+    children: &[Vec<usize>],
+    link_index: &HashMap<&str, usize>,
+) -> Vec<(usize, usize)> {
+    let mut depth = vec![(0, 0); d.links.len()];
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        for &j in &children[l] {
+            let joint = &d.joints[j];
+            let child = link_index[joint.child.as_str()];
+            depth[child] = (
+                depth[l].0 + usize::from(joint.joint_type != JointType::Fixed),
+                depth[l].1 + 1,
+            );
+            stack.push(child);
+        }
+    }
+    depth
 }
 
 /// The leaf link with the most movable joints between it and the root (then the most joints

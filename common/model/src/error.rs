@@ -141,6 +141,30 @@ pub enum Problem {
     Missing(String),
     #[error("the URDF path '{0}' is relative, but the model was not read from a file")]
     RelativeMountPath(String),
-    #[error("end effector '{0}' is not a link or frame of the model")]
-    UnknownEndEffector(String),
+    #[error(
+        "end effector '{name}' is not a link or frame of the model (its frames: {})",
+        list_names(frames)
+    )]
+    UnknownEndEffector { name: String, frames: Vec<String> },
+    #[error("no end effector is named ('{0}' would be guessed: the tip of the longest chain)")]
+    ImplicitEndEffector(String),
+    #[error("the end effector is ambiguous: several tool links {0:?}")]
+    AmbiguousEndEffector(Vec<String>),
+}
+
+/// Most names an error lists (a model may have 10 000 links).
+const LISTED_NAMES: usize = 40;
+
+/// `a, b, c` — at most [`LISTED_NAMES`], then how many more.
+fn list_names(names: &[String]) -> String {
+    let mut s = names
+        .iter()
+        .take(LISTED_NAMES)
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .join(", ");
+    if names.len() > LISTED_NAMES {
+        s.push_str(&format!(" and {} more", names.len() - LISTED_NAMES));
+    }
+    s
 }

@@ -27,7 +27,9 @@ use std::path::Path;
 pub use build::BuildOutput;
 pub use error::{ModelError, Problem};
 pub use inertia::RigidInertia;
-pub use model::{Body, BodyIndex, Frame, FrameIndex, Joint, JointKind, JointLimits, Model};
+pub use model::{
+    Body, BodyIndex, EndEffectorChoice, Frame, FrameIndex, Joint, JointKind, JointLimits, Model,
+};
 pub use warning::{LoadOptions, MAX_LINKS, MAX_MOVABLE_JOINTS, ModelWarning};
 
 /// Largest model file read (bytes): far above any real robot description (tens of kB to a

@@ -85,6 +85,47 @@ pub struct Frame {
     pub placement: Isometry3<f64>,
 }
 
+/// How a model's default end-effector frame was chosen (see `configs/README.md`, "The end
+/// effector").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndEffectorChoice {
+    /// Named by the model file (`[model] end_effector` in TOML, also in a TOML that mounts a
+    /// URDF).
+    File,
+    /// Named by the loader ([`crate::LoadOptions::end_effector`], `edm model check --ee-frame`);
+    /// it overrides the file.
+    Option,
+    /// The one link (or declared frame) the tool-link convention marks: attached by a fixed
+    /// joint and named like a tool (`tool0`, `ee_link`, `*_tcp`, `flange`, `tip`, …).
+    Convention,
+    /// Several links fit the convention; the one on the longest chain was taken (warned).
+    Ambiguous,
+    /// Nothing named it and no link fits the convention: the tip of the longest chain (warned).
+    LongestChain,
+}
+
+impl EndEffectorChoice {
+    /// True if the model (or the caller) named the end effector unambiguously; false if the
+    /// loader guessed (and warned).
+    pub fn is_explicit(self) -> bool {
+        matches!(
+            self,
+            EndEffectorChoice::File | EndEffectorChoice::Option | EndEffectorChoice::Convention
+        )
+    }
+
+    /// A short name for output (`edm model check`).
+    pub fn name(self) -> &'static str {
+        match self {
+            EndEffectorChoice::File => "model file",
+            EndEffectorChoice::Option => "load option",
+            EndEffectorChoice::Convention => "tool-link convention",
+            EndEffectorChoice::Ambiguous => "ambiguous: longest chain among the tool links",
+            EndEffectorChoice::LongestChain => "implicit: tip of the longest chain",
+        }
+    }
+}
+
 /// A validated spacecraft + arm model (immutable).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
@@ -93,6 +134,7 @@ pub struct Model {
     pub(crate) joints: Vec<Joint>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) end_effector: FrameIndex,
+    pub(crate) end_effector_choice: EndEffectorChoice,
     /// `subtree_end[i]`: bodies `i..subtree_end[i]` are `i` and its descendants.
     pub(crate) subtree_end: Vec<BodyIndex>,
 }
@@ -143,6 +185,10 @@ impl Model {
     /// The default end-effector frame.
     pub fn end_effector(&self) -> FrameIndex {
         self.end_effector
+    }
+    /// How [`Model::end_effector`] was chosen (named, by convention or guessed).
+    pub fn end_effector_choice(&self) -> EndEffectorChoice {
+        self.end_effector_choice
     }
     /// A frame by name (every link's name is a frame).
     pub fn frame_index(&self, name: &str) -> Option<FrameIndex> {

@@ -9,13 +9,17 @@ pub const MAX_LINKS: usize = 10_000;
 pub const MAX_MOVABLE_JOINTS: usize = 1_000;
 
 /// How a model is loaded. The default loads what Pinocchio loads, with warnings.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct LoadOptions {
     /// Every warning is an error (except a repair asked for with `balance_inertia`).
     pub strict: bool,
     /// Repair link inertias no rigid body can have the way MuJoCo's `balanceinertia` does:
     /// all three principal moments set to their mean (the trace is kept).
     pub balance_inertia: bool,
+    /// The end-effector frame (a link or declared frame name), overriding the file's
+    /// `end_effector` and the tool-link convention; a name the model lacks is an error that
+    /// lists the frames it has.
+    pub end_effector: Option<String>,
 }
 
 /// Things that load but deserve a word.
@@ -40,9 +44,42 @@ pub enum ModelWarning {
         value: f64,
         unit: &'static str,
     },
+    /// No end effector is named and no link fits the tool-link convention: the tip of the
+    /// longest chain is used, which for a URDF without a tool link is the last link's frame
+    /// origin (its joint, not the tip of the arm).
+    ImplicitEndEffector {
+        at: Location,
+        /// The frame used.
+        frame: String,
+        /// The moving link (body) it is fixed to.
+        body: String,
+        /// Its offset from that body's frame origin, body axes (m).
+        offset_m: [f64; 3],
+    },
+    /// Several links fit the tool-link convention (two arms, two tools): the one on the
+    /// longest chain is used.
+    AmbiguousEndEffector {
+        at: Location,
+        chosen: String,
+        candidates: Vec<String>,
+    },
 }
 
+/// How to name the end effector, said by both end-effector warnings.
+const NAME_IT: &str = "name it with `end_effector = \"…\"` in a TOML model (also in a TOML \
+                       that mounts the URDF) or with --ee-frame NAME (LoadOptions::end_effector)";
+
 impl ModelWarning {
+    /// True for a warning about which frame is the default end effector: it changes which
+    /// point an end-effector goal names, not the dynamics, so [`LoadOptions::strict`] does not
+    /// refuse it (name the frame instead).
+    pub fn is_end_effector_choice(&self) -> bool {
+        matches!(
+            self,
+            ModelWarning::ImplicitEndEffector { .. } | ModelWarning::AmbiguousEndEffector { .. }
+        )
+    }
+
     /// True for a repair the caller asked for.
     pub fn is_repair(&self) -> bool {
         matches!(self, ModelWarning::ImpossibleInertia { balanced: true, .. })
@@ -67,6 +104,12 @@ impl ModelWarning {
                     unit,
                 },
             ),
+            ModelWarning::ImplicitEndEffector { at, frame, .. } => {
+                (at, Problem::ImplicitEndEffector(frame.clone()))
+            }
+            ModelWarning::AmbiguousEndEffector { at, candidates, .. } => {
+                (at, Problem::AmbiguousEndEffector(candidates.clone()))
+            }
         };
         ModelError::Invalid {
             at: at.clone(),
@@ -111,6 +154,37 @@ impl std::fmt::Display for ModelWarning {
                 "{at}: the bodies this joint moves have no inertia about its axis ({value:e} \
                  {unit}): the joint-space inertia matrix is singular, so a simulation cannot \
                  accelerate this joint (Z2 and the disturbance map are not affected)"
+            ),
+            ModelWarning::ImplicitEndEffector {
+                at,
+                frame,
+                body,
+                offset_m,
+            } => {
+                let [x, y, z] = *offset_m;
+                let place = if x == 0.0 && y == 0.0 && z == 0.0 {
+                    format!(
+                        "the frame origin of link '{body}', i.e. on its joint axis, not a tool point"
+                    )
+                } else {
+                    format!("[{x}, {y}, {z}] m from the frame origin of link '{body}'")
+                };
+                write!(
+                    f,
+                    "{at}: no end effector is named and no link is a tool link (a link on a \
+                     fixed joint named tool0, ee_link, *_tcp, flange, tip, …); using '{frame}', \
+                     the tip of the longest chain: {place}; {NAME_IT}"
+                )
+            }
+            ModelWarning::AmbiguousEndEffector {
+                at,
+                chosen,
+                candidates,
+            } => write!(
+                f,
+                "{at}: several links could be the end effector ({}); using '{chosen}', the one \
+                 on the longest chain; {NAME_IT}",
+                candidates.join(", ")
             ),
         }
     }

@@ -118,7 +118,7 @@ fn deep_nesting_and_unknown_elements_cannot_stop_a_urdf_load() {
     );
     let out = load_urdf_str(&text, "cad.urdf").unwrap();
     assert_eq!(out.model.dof(), 1);
-    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    assert!(physical(&out).is_empty(), "{:?}", out.warnings);
 }
 
 #[test]
@@ -203,7 +203,7 @@ fn wrong_models_once_accepted_silently_are_errors() {
     let text = toml_arm("mimic = \"ghost\"", ARM_LINK);
     let out = load_toml_str(&text, "m.toml").unwrap();
     assert!(
-        matches!(&out.warnings[..], [ModelWarning::MimicOfUnknownJoint { mimics, .. }] if mimics == "ghost"),
+        matches!(&physical(&out)[..], [ModelWarning::MimicOfUnknownJoint { mimics, .. }] if mimics == "ghost"),
         "{:?}",
         out.warnings
     );
@@ -233,7 +233,7 @@ fn impossible_inertias_are_repaired_on_request_and_massless_joints_warn() {
     let out = edm_model::build::build_model_with(&d, &balance).unwrap();
     assert!(
         matches!(
-            &out.warnings[..],
+            &physical(&out)[..],
             [ModelWarning::ImpossibleInertia { balanced: true, .. }]
         ),
         "{:?}",
@@ -249,13 +249,14 @@ fn impossible_inertias_are_repaired_on_request_and_massless_joints_warn() {
     let both = LoadOptions {
         strict: true,
         balance_inertia: true,
+        ..LoadOptions::default()
     };
     assert!(edm_model::build::build_model_with(&d, &both).is_ok());
 
     // A massless link on a joint: loads (Z2 needs only A), with a warning naming the joint.
     let text = toml_arm("", "");
     let out = load_toml_str(&text, "massless.toml").unwrap();
-    let w: Vec<String> = out.warnings.iter().map(ToString::to_string).collect();
+    let w: Vec<String> = physical(&out).iter().map(ToString::to_string).collect();
     assert!(
         w.len() == 1 && w[0].contains("joint 'j'") && w[0].contains("no inertia about its axis"),
         "{w:?}"
@@ -405,4 +406,13 @@ fn generated_random_numbers_in_every_field_load_or_fail_cleanly() {
         );
         check_outcome(load_urdf_str(&text, "num.urdf"), "num.urdf");
     }
+}
+
+/// The warnings about the model itself, without those about its end-effector choice.
+fn physical(out: &edm_model::BuildOutput) -> Vec<ModelWarning> {
+    out.warnings
+        .iter()
+        .filter(|w| !w.is_end_effector_choice())
+        .cloned()
+        .collect()
 }

@@ -48,7 +48,7 @@ fn urdf_error(text: &str) -> (String, Problem) {
 fn a_valid_arm_loads() {
     let out = load_toml_str(&arm(GOOD_LINK, GOOD_JOINT), "good.toml").unwrap();
     assert_eq!(out.model.dof(), 1);
-    assert!(out.warnings.is_empty());
+    assert!(physical(&out).is_empty());
 }
 
 #[test]
@@ -109,8 +109,8 @@ fn impossible_inertias_warn_by_default_and_the_error_policy_refuses_them() {
         let text = arm(link, GOOD_JOINT);
         // Default: loads, with a warning naming the link and by how much.
         let out = load_toml_str(&text, "cad.toml").unwrap();
-        assert_eq!(out.warnings.len(), 1, "{:?}", out.warnings);
-        let w = out.warnings[0].to_string();
+        assert_eq!(physical(&out).len(), 1, "{:?}", out.warnings);
+        let w = physical(&out)[0].to_string();
         assert!(
             w.contains("cad.toml:") && w.contains("link 'link1'") && w.contains(kind),
             "{w}"
@@ -136,7 +136,7 @@ fn degenerate_link_inertias_load_without_a_word() {
         "mass_kg = 0.1\ncom_m = [0.5, 0.0, 0.0]\ninertia_kg_m2 = { xx = -2.2e-22, yy = 3e-6, zz = 3e-6 }",
     ] {
         let out = load_toml_str(&arm(link, GOOD_JOINT), "thin.toml").unwrap();
-        assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+        assert!(physical(&out).is_empty(), "{:?}", out.warnings);
         assert_eq!(out.model.dof(), 1);
     }
 }
@@ -282,8 +282,15 @@ fn an_unknown_link_or_end_effector() {
         "name = \"test\"\nend_effector = \"gripper\"",
     );
     let (msg, p) = toml_error(&text);
-    assert_eq!(p, Problem::UnknownEndEffector("gripper".into()));
+    assert_eq!(
+        p,
+        Problem::UnknownEndEffector {
+            name: "gripper".into(),
+            frames: vec!["spacecraft".into(), "link1".into()],
+        }
+    );
     assert!(msg.contains("end_effector 'gripper'"), "{msg}");
+    assert!(msg.contains("its frames: spacecraft, link1"), "{msg}");
 }
 
 #[test]
@@ -370,12 +377,12 @@ fn urdf_visuals_gazebo_and_transmissions_are_ignored_and_mimic_warns() {
 </robot>"#;
     let out = load_urdf_str(text, "gripper.urdf").unwrap();
     assert_eq!(out.model.dof(), 2);
-    assert_eq!(out.warnings.len(), 1);
-    let ModelWarning::MimicLoadedAsIndependent { at, mimics } = &out.warnings[0] else {
+    assert_eq!(physical(&out).len(), 1);
+    let ModelWarning::MimicLoadedAsIndependent { at, mimics } = &physical(&out)[0] else {
         panic!("a mimic warning: {:?}", out.warnings);
     };
     assert_eq!(mimics, "f1");
-    assert!(out.warnings[0].to_string().contains("joint 'f2'") && at.line.is_some());
+    assert!(physical(&out)[0].to_string().contains("joint 'f2'") && at.line.is_some());
     // The merged dummy link keeps its frame, on finger1's body, 5 cm up.
     let frame = &out.model.frames()[out.model.frame_index("dummy").unwrap()];
     assert_eq!(out.model.bodies()[frame.body].name, "finger1");
@@ -408,4 +415,13 @@ fn thirty_two_joint_trees_load() {
     assert_eq!(model.joints()[16].name, "bj1");
     assert_eq!(model.joints()[16].parent, 0);
     assert_eq!(model.subtree_end(1), 17);
+}
+
+/// The warnings about the model itself, without those about its end-effector choice.
+fn physical(out: &edm_model::BuildOutput) -> Vec<ModelWarning> {
+    out.warnings
+        .iter()
+        .filter(|w| !w.is_end_effector_choice())
+        .cloned()
+        .collect()
 }
