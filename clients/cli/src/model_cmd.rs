@@ -24,13 +24,17 @@ pub(crate) struct CheckArgs {
     /// A .toml or .urdf file, or a built-in model name.
     path: String,
     /// Refuse the model on any warning (an inertia no rigid body can have, a mimic joint, a
-    /// joint that moves no inertia).
+    /// joint that moves no inertia), except a guessed end effector (name it with --ee-frame).
     #[arg(long)]
     strict: bool,
     /// Repair link inertias no rigid body can have as MuJoCo's balanceinertia does (all
     /// principal moments set to their mean), with a warning each.
     #[arg(long)]
     balance_inertia: bool,
+    /// The end-effector frame (a link or frame name), overriding the file's `end_effector`
+    /// and the tool-link convention; an unknown name is an error listing the frames.
+    #[arg(long, value_name = "NAME")]
+    ee_frame: Option<String>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
 }
@@ -58,7 +62,7 @@ fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let options = edm_model::LoadOptions {
         strict: args.strict,
         balance_inertia: args.balance_inertia,
-        ..edm_model::LoadOptions::default()
+        end_effector: args.ee_frame.clone(),
     };
     let out = edm_model::builtin::resolve_with(&args.path, &options)?;
     for w in &out.warnings {
@@ -72,6 +76,9 @@ fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let com = ws.system_com_b();
     let inertia = ws.system_inertia_com_b();
     let ee = &model.frames()[model.end_effector()];
+    let ee_body = &model.bodies()[ee.body].name;
+    let ee_offset = ee.placement.translation.vector;
+    let ee_choice = model.end_effector_choice();
     match args.format {
         Format::Json => {
             let out = json!({
@@ -94,6 +101,13 @@ fn check(args: &CheckArgs) -> anyhow::Result<()> {
                     "mimics": j.mimics,
                 })).collect::<Vec<_>>(),
                 "end_effector": ee.name,
+                "end_effector_frame": {
+                    "name": ee.name,
+                    "link": ee_body,
+                    "offset_m": ee_offset.as_slice(),
+                    "explicit": ee_choice.is_explicit(),
+                    "choice": ee_choice.name(),
+                },
                 "total_mass_kg": model.total_mass(),
                 "com_at_zero_m": com.as_slice(),
                 "inertia_about_com_at_zero_kg_m2": (0..3).map(|r| (0..3).map(|c| inertia[(r, c)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
@@ -102,11 +116,20 @@ fn check(args: &CheckArgs) -> anyhow::Result<()> {
         }
         Format::Text => {
             println!("model {} — valid", model.name());
+            println!("  {} bodies, {} joints", model.bodies().len(), n);
             println!(
-                "  {} bodies, {} joints, end effector '{}'",
-                model.bodies().len(),
-                n,
-                ee.name
+                "end effector '{}' on link '{ee_body}', [{:.6}, {:.6}, {:.6}] m from its frame \
+                 origin ({}; {})",
+                ee.name,
+                ee_offset.x,
+                ee_offset.y,
+                ee_offset.z,
+                if ee_choice.is_explicit() {
+                    "explicit"
+                } else {
+                    "implicit"
+                },
+                ee_choice.name()
             );
             println!("bodies (mass kg, centre of mass m in the body frame):");
             for (i, b) in model.bodies().iter().enumerate() {

@@ -120,8 +120,8 @@ impl EndEffectorChoice {
             EndEffectorChoice::File => "model file",
             EndEffectorChoice::Option => "load option",
             EndEffectorChoice::Convention => "tool-link convention",
-            EndEffectorChoice::Ambiguous => "ambiguous: longest chain among the tool links",
-            EndEffectorChoice::LongestChain => "implicit: tip of the longest chain",
+            EndEffectorChoice::Ambiguous => "several tool links, the longest chain's",
+            EndEffectorChoice::LongestChain => "no tool link, the tip of the longest chain",
         }
     }
 }

@@ -1,0 +1,127 @@
+//! `edm model check` says which frame is the end effector, where it is and whether the model
+//! named it; `--ee-frame` chooses one and an unknown name is refused with the frames.
+#![allow(clippy::unwrap_used)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn edm(args: &[&str]) -> (bool, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_edm"))
+        .args(args)
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8(o.stdout).unwrap(),
+        String::from_utf8(o.stderr).unwrap(),
+    )
+}
+
+fn shipped(file: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs/models")
+        .join(file)
+        .display()
+        .to_string()
+}
+
+/// A two-link URDF without a tool link: its default end effector is the elbow's frame.
+fn two_link_urdf() -> String {
+    let dir = std::env::temp_dir().join(format!("edm-model-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("two_link.urdf");
+    let inertial = r#"<inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+    std::fs::write(
+        &path,
+        format!(
+            r#"<robot name="two">
+  <link name="base"><inertial><mass value="100"/><inertia ixx="10" ixy="0" ixz="0" iyy="10" iyz="0" izz="10"/></inertial></link>
+  <link name="link1">{inertial}</link>
+  <link name="link2">{inertial}</link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint>
+</robot>"#
+        ),
+    )
+    .unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn check_prints_the_end_effector_its_link_offset_and_choice() {
+    let (ok, out, err) = edm(&["model", "check", "table2_three_link"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains(
+            "end effector 'tip' on link 'link3', [1.000000, 0.000000, 0.000000] m from its frame \
+             origin (explicit; model file)"
+        ),
+        "{out}"
+    );
+    assert!(
+        !err.contains("end effector"),
+        "no warning for a built-in: {err}"
+    );
+
+    let (ok, out, _) = edm(&["model", "check", "table2_three_link", "--format", "json"]);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let ee = &v["end_effector_frame"];
+    assert_eq!(ee["name"], "tip");
+    assert_eq!(ee["link"], "link3");
+    assert_eq!(ee["offset_m"], serde_json::json!([1.0, 0.0, 0.0]));
+    assert_eq!(ee["explicit"], true);
+    assert_eq!(ee["choice"], "model file");
+    assert_eq!(v["end_effector"], "tip");
+}
+
+#[test]
+fn an_implicit_or_ambiguous_urdf_end_effector_is_said_and_ee_frame_chooses() {
+    let urdf = two_link_urdf();
+    let (ok, out, err) = edm(&["model", "check", &urdf]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("end effector 'link2' on link 'link2', [0.000000, 0.000000, 0.000000] m")
+            && out.contains("(implicit; no tool link, the tip of the longest chain)"),
+        "{out}"
+    );
+    assert!(
+        err.contains("no end effector is named") && err.contains("--ee-frame"),
+        "{err}"
+    );
+
+    let dual = shipped("dual_arm.urdf");
+    let (ok, out, err) = edm(&["model", "check", &dual, "--format", "json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["end_effector_frame"]["explicit"], false);
+    assert!(err.contains("left_tool, right_tool"), "{err}");
+
+    let (ok, out, err) = edm(&[
+        "model",
+        "check",
+        &dual,
+        "--ee-frame",
+        "right_tool",
+        "--format",
+        "json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["end_effector_frame"]["name"], "right_tool");
+    assert_eq!(v["end_effector_frame"]["link"], "right_link6");
+    assert_eq!(v["end_effector_frame"]["choice"], "load option");
+    assert!(
+        !err.contains("end effector"),
+        "chosen, so no warning: {err}"
+    );
+
+    let (ok, _, err) = edm(&["model", "check", &urdf, "--ee-frame", "hand"]);
+    assert!(!ok);
+    assert!(
+        err.contains("end-effector option 'hand'")
+            && err.contains("its frames: base, link1, link2"),
+        "{err}"
+    );
+}
