@@ -125,3 +125,52 @@ fn an_implicit_or_ambiguous_urdf_end_effector_is_said_and_ee_frame_chooses() {
         "{err}"
     );
 }
+
+#[test]
+fn the_readme_to_ee_goal_names_the_same_point_for_a_built_in_and_its_exported_urdf() {
+    let (ok, urdf, err) = edm(&["model", "export", "table2_three_link"]);
+    assert!(ok, "{err}");
+    let dir = std::env::temp_dir().join(format!("edm-export-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("table2_three_link.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let plan = |model: &str| {
+        let (ok, out, err) = edm(&[
+            "plan",
+            "--model",
+            model,
+            "--method",
+            "zero-disturbance",
+            "--from=0.3,0.8,-0.6",
+            "--to-ee",
+            "1.6,0.9",
+            "--duration",
+            "2",
+            "--profile",
+            "half-sine",
+            "--format",
+            "json",
+        ]);
+        assert!(ok, "{model}: {err}");
+        assert!(!err.contains("end effector"), "{model}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let last = v["trajectory"]["q"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .clone();
+        let q: Vec<f64> = serde_json::from_value(last).unwrap();
+        (q, v["settings"]["ee_frame"].clone())
+    };
+    let (toml_q, toml_frame) = plan("table2_three_link");
+    let (urdf_q, urdf_frame) = plan(&path.display().to_string());
+    assert_eq!(
+        (toml_frame.as_str(), urdf_frame.as_str()),
+        (Some("tip"), Some("tip"))
+    );
+    for (a, b) in toml_q.iter().zip(&urdf_q) {
+        assert!((a - b).abs() <= 1e-9, "{toml_q:?} vs {urdf_q:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
