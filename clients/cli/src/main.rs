@@ -115,9 +115,20 @@ fn main() -> std::process::ExitCode {
 
 /// Loads a model by path or built-in name, reporting its warnings.
 pub(crate) fn load_model(spec: &str) -> anyhow::Result<edm_model::Model> {
+    load_model_reporting(spec, true)
+}
+
+/// [`load_model`]; `end_effector_choice: false` leaves out a warning that the default end
+/// effector was guessed (for a command told which frame to use, as `edm plan --ee`).
+pub(crate) fn load_model_reporting(
+    spec: &str,
+    end_effector_choice: bool,
+) -> anyhow::Result<edm_model::Model> {
     let out = edm_model::builtin::resolve(spec)?;
     for w in &out.warnings {
-        tracing::warn!("{w}");
+        if end_effector_choice || !w.is_end_effector_choice() {
+            tracing::warn!("{w}");
+        }
     }
     Ok(out.model)
 }

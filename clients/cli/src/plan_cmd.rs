@@ -185,7 +185,8 @@ fn problem(args: &PlanArgs, model: &edm_model::Model) -> anyhow::Result<PlanProb
 /// Runs `edm plan`; the exit code tells reached (0) from stopped short
 /// ([`EXIT_STOPPED_SHORT`]).
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
-    let model = crate::load_model(&args.model)?;
+    // With --ee the model's default end effector is not used: no word about how it was chosen.
+    let model = crate::load_model_reporting(&args.model, args.ee.is_none())?;
     let problem = problem(&args, &model)?;
     let outcome = if args.via_planner {
         crate::plan_remote::plan_via_planner(&model, &problem, &args.pipeline, args.fly)?

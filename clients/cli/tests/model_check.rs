@@ -27,10 +27,10 @@ fn shipped(file: &str) -> String {
 }
 
 /// A two-link URDF without a tool link: its default end effector is the elbow's frame.
-fn two_link_urdf() -> String {
+fn two_link_urdf(test: &str) -> String {
     let dir = std::env::temp_dir().join(format!("edm-model-check-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("two_link.urdf");
+    let path = dir.join(format!("two_link_{test}.urdf"));
     let inertial = r#"<inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
     std::fs::write(
         &path,
@@ -78,7 +78,7 @@ fn check_prints_the_end_effector_its_link_offset_and_choice() {
 
 #[test]
 fn an_implicit_or_ambiguous_urdf_end_effector_is_said_and_ee_frame_chooses() {
-    let urdf = two_link_urdf();
+    let urdf = two_link_urdf("check");
     let (ok, out, err) = edm(&["model", "check", &urdf]);
     assert!(ok, "{err}");
     assert!(
@@ -173,4 +173,31 @@ fn the_readme_to_ee_goal_names_the_same_point_for_a_built_in_and_its_exported_ur
         assert!((a - b).abs() <= 1e-9, "{toml_q:?} vs {urdf_q:?}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plan_with_ee_says_nothing_about_the_default_end_effector() {
+    let urdf = two_link_urdf("plan");
+    let plan = |ee: Option<&str>| {
+        let mut args = vec![
+            "plan",
+            "--model",
+            urdf.as_str(),
+            "--method",
+            "straight",
+            "--from=0.1,0.5",
+            "--to=0.4,0.9",
+            "--duration",
+            "1",
+        ];
+        if let Some(ee) = ee {
+            args.extend(["--ee", ee]);
+        }
+        let (ok, _, err) = edm(&args);
+        assert!(ok, "{err}");
+        err
+    };
+    assert!(plan(None).contains("no end effector is named"));
+    let err = plan(Some("link2"));
+    assert!(!err.contains("end effector"), "{err}");
 }
