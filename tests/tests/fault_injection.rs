@@ -380,7 +380,7 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
         "no segment but the node counter remains: {left:?}"
     );
     eprintln!(
-        "after the final SIGTERM: {} undefined node(s), {} file(s) left: {:?}",
+        "after the final SIGTERM: {} remnant node(s) {nodes:?}, {} file(s) left: {:?}",
         nodes.len(),
         left.len(),
         left.iter().collect::<Vec<_>>()

@@ -174,7 +174,8 @@ fn collect(
 }
 
 /// Removes iceoryx2's persistent node counter (`*.global_mgmt` in /dev/shm) when no node of
-/// the domain is left, so that the last process of a domain leaves no shared memory behind.
+/// the domain is left (after removing dead nodes' resources), so that the last process of a
+/// domain leaves no shared memory behind.
 /// Call it after the process dropped its own node. Returns true if it removed the counter.
 ///
 /// iceoryx2 keeps the counter on purpose (it numbers nodes across process lifetimes) and
@@ -184,6 +185,9 @@ fn collect(
 pub fn release_domain_if_unused(
     settings: &IpcSettings,
 ) -> Result<bool, crate::node::NodeListError> {
+    // Dead peers that nobody cleaned yet (killed since the last janitor pass) would keep the
+    // domain "in use" for ever once the last live process is gone: clean them first.
+    crate::node::cleanup_dead_nodes(settings)?;
     if !crate::node::list_nodes(settings)?.is_empty() {
         return Ok(false);
     }
