@@ -76,6 +76,28 @@ fn backtraces(pid: i32) -> String {
     }
 }
 
+/// A stalled process's open descriptors (`/proc/PID/fd`), for the failure message.
+fn descriptors(pid: i32) -> String {
+    let dir = format!("/proc/{pid}/fd");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return format!("({dir} unreadable)");
+    };
+    let mut lines: Vec<(u32, String)> = entries
+        .flatten()
+        .filter_map(|e| {
+            let n = e.file_name().to_string_lossy().parse().ok()?;
+            let target = std::fs::read_link(e.path()).ok()?;
+            Some((n, target.display().to_string()))
+        })
+        .collect();
+    lines.sort();
+    lines
+        .iter()
+        .map(|(n, t)| format!("{n} -> {t}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn start(p: &mut Pipeline, role: &str) -> usize {
     let prefix = p.prefix.clone();
     let common = ["--prefix", prefix.as_str()];
@@ -310,9 +332,10 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
                     let proc = p.process(index[r]);
                     panic!(
                         "round {rounds}: {role} stalled at {b} after {} was killed; its stderr:\n{}\n\
-                         its threads:\n{}",
+                         its descriptors:\n{}\nits threads:\n{}",
                         ROLES[victim],
                         tail(&proc.stderr()),
+                        descriptors(proc.pid()),
                         backtraces(proc.pid())
                     );
                 }
