@@ -285,13 +285,15 @@ EDM_STATIC_ASSERT(offsetof(edm_disturbance_report_t, wheel_momentum_b_nms) == 90
 EDM_STATIC_ASSERT(offsetof(edm_disturbance_report_t, wheel_torque_b_nm) == 9088 && sizeof(((edm_disturbance_report_t *)0)->wheel_torque_b_nm) == 24, "DisturbanceReport.wheel_torque_b_nm");
 
 /* WheelCommand: The feedforward reaction-wheel command, before and after the wheel limits. */
-#define EDM_WHEEL_COMMAND_TYPE_NAME "edm::WheelCommand::v1"
-#define EDM_WHEEL_COMMAND_SIZE 320
+#define EDM_WHEEL_COMMAND_TYPE_NAME "edm::WheelCommand::v2"
+#define EDM_WHEEL_COMMAND_SIZE 336
 #define EDM_WHEEL_COMMAND_ALIGN 8
 typedef struct edm_wheel_command {
     uint64_t command_sequence; /* sequence of the command it was computed from */
     uint64_t command_stamp_ns; /* stamp_ns of that command [ns] */
     uint64_t compute_stamp_ns; /* when it was computed, CLOCK_MONOTONIC [ns] */
+    uint64_t cycle; /* the service cycle that computed it, from 1; one wheel command per cycle, so a gap is a missed wheel command */
+    uint64_t telemetry_stamp_ns; /* stamp_ns of the wheel telemetry this cycle took over before computing; 0 when no new telemetry had arrived (what a replay offers the cycle) [ns] */
     uint32_t wheel_count; /* wheels used in the wheel-indexed arrays */
     uint8_t output_mode; /* feedforward, or safe_zero when commands are stale {OutputMode} */
     uint8_t reserved[3]; /* reserved: write zeros, ignore when reading */
@@ -302,20 +304,22 @@ typedef struct edm_wheel_command {
     double momentum_nms[8]; /* estimated rotor momentum [N*m*s] */
     double speed_rad_s[8]; /* estimated rotor speed relative to the spacecraft [rad/s] */
 } edm_wheel_command_t;
-EDM_STATIC_ASSERT(sizeof(edm_wheel_command_t) == 320, "WheelCommand size");
+EDM_STATIC_ASSERT(sizeof(edm_wheel_command_t) == 336, "WheelCommand size");
 EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_wheel_command_t) == 8, "WheelCommand alignment");
 EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, command_sequence) == 0 && sizeof(((edm_wheel_command_t *)0)->command_sequence) == 8, "WheelCommand.command_sequence");
 EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, command_stamp_ns) == 8 && sizeof(((edm_wheel_command_t *)0)->command_stamp_ns) == 8, "WheelCommand.command_stamp_ns");
 EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, compute_stamp_ns) == 16 && sizeof(((edm_wheel_command_t *)0)->compute_stamp_ns) == 8, "WheelCommand.compute_stamp_ns");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, wheel_count) == 24 && sizeof(((edm_wheel_command_t *)0)->wheel_count) == 4, "WheelCommand.wheel_count");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, output_mode) == 28 && sizeof(((edm_wheel_command_t *)0)->output_mode) == 1, "WheelCommand.output_mode");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, reserved) == 29 && sizeof(((edm_wheel_command_t *)0)->reserved) == 3, "WheelCommand.reserved");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, torque_b_nm) == 32 && sizeof(((edm_wheel_command_t *)0)->torque_b_nm) == 24, "WheelCommand.torque_b_nm");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, commanded_nm) == 56 && sizeof(((edm_wheel_command_t *)0)->commanded_nm) == 64, "WheelCommand.commanded_nm");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, applied_nm) == 120 && sizeof(((edm_wheel_command_t *)0)->applied_nm) == 64, "WheelCommand.applied_nm");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, limit_flags) == 184 && sizeof(((edm_wheel_command_t *)0)->limit_flags) == 8, "WheelCommand.limit_flags");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, momentum_nms) == 192 && sizeof(((edm_wheel_command_t *)0)->momentum_nms) == 64, "WheelCommand.momentum_nms");
-EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, speed_rad_s) == 256 && sizeof(((edm_wheel_command_t *)0)->speed_rad_s) == 64, "WheelCommand.speed_rad_s");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, cycle) == 24 && sizeof(((edm_wheel_command_t *)0)->cycle) == 8, "WheelCommand.cycle");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, telemetry_stamp_ns) == 32 && sizeof(((edm_wheel_command_t *)0)->telemetry_stamp_ns) == 8, "WheelCommand.telemetry_stamp_ns");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, wheel_count) == 40 && sizeof(((edm_wheel_command_t *)0)->wheel_count) == 4, "WheelCommand.wheel_count");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, output_mode) == 44 && sizeof(((edm_wheel_command_t *)0)->output_mode) == 1, "WheelCommand.output_mode");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, reserved) == 45 && sizeof(((edm_wheel_command_t *)0)->reserved) == 3, "WheelCommand.reserved");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, torque_b_nm) == 48 && sizeof(((edm_wheel_command_t *)0)->torque_b_nm) == 24, "WheelCommand.torque_b_nm");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, commanded_nm) == 72 && sizeof(((edm_wheel_command_t *)0)->commanded_nm) == 64, "WheelCommand.commanded_nm");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, applied_nm) == 136 && sizeof(((edm_wheel_command_t *)0)->applied_nm) == 64, "WheelCommand.applied_nm");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, limit_flags) == 200 && sizeof(((edm_wheel_command_t *)0)->limit_flags) == 8, "WheelCommand.limit_flags");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, momentum_nms) == 208 && sizeof(((edm_wheel_command_t *)0)->momentum_nms) == 64, "WheelCommand.momentum_nms");
+EDM_STATIC_ASSERT(offsetof(edm_wheel_command_t, speed_rad_s) == 272 && sizeof(((edm_wheel_command_t *)0)->speed_rad_s) == 64, "WheelCommand.speed_rad_s");
 
 /* SaturationWarning: A wheel is approaching, or at, a limit (or the warning cleared: severity info). */
 #define EDM_SATURATION_WARNING_TYPE_NAME "edm::SaturationWarning::v1"

@@ -135,6 +135,12 @@ fn run_check(args: &ReplayArgs, recording: &Recording) -> anyhow::Result<()> {
             report.cycles_not_compared
         );
     }
+    if report.reports_not_replayed > 0 {
+        println!(
+            "  {} recorded reports not replayed: the recorder missed the cycle that computed them",
+            report.reports_not_replayed
+        );
+    }
     if report.reports_not_recorded > 0 {
         println!(
             "  {} reports the replay computed are not in the recording (missed by the recorder)",

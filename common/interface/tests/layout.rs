@@ -89,6 +89,8 @@ fn descriptions_match_the_rust_layouts_field_by_field() {
             command_sequence,
             command_stamp_ns,
             compute_stamp_ns,
+            cycle,
+            telemetry_stamp_ns,
             wheel_count,
             output_mode,
             reserved,

@@ -3,26 +3,27 @@
 //! compared bit for bit with what the service published.
 //!
 //! Each recorded wheel command is one cycle of the service (the service publishes one per
-//! cycle, stamped with the cycle's time), so the replay steps at exactly those times. Into
-//! the cycle stamped `t` go the commands not yet offered whose sequence is at most the one
-//! that wheel command was computed from, and the newest telemetry stamped before `t` not yet
-//! offered (the service reads the latest telemetry at the start of a cycle). The service's
-//! start time is its `service_started` event's stamp. Compared: every field of every wheel
-//! command; every field of every report except `compute_stamp_ns` and `compute_time_ns`
-//! (wall-clock measurements of the computation, not results).
+//! cycle, stamped with the cycle's time and numbered), so the replay steps at exactly those
+//! times. Into the cycle stamped `t` go the commands not yet offered whose sequence is at
+//! most the one that wheel command was computed from, and the telemetry the wheel command
+//! says its cycle took (`telemetry_stamp_ns`; none when 0): the check does not guess which
+//! telemetry had arrived. The service's start time is its `service_started` event's stamp.
+//! Compared: every field of every wheel command except its `cycle` number; every field of
+//! every report except `compute_stamp_ns` and `compute_time_ns` (wall-clock measurements of
+//! the computation, not results).
 //!
 //! A recorder may miss samples of the latest-value topics (it counts them). Reports depend
 //! on the command and the model only and are compared whenever recorded; a wheel command
-//! right after missed inputs (telemetry, a cycle) cannot be reproduced and is counted in
-//! [`CheckReport::cycles_not_compared`] until the next telemetry re-seeds the wheel state.
+//! right after missed inputs (a cycle, seen as a gap in the wheel commands' `cycle`, or the
+//! telemetry a cycle took) cannot be reproduced and is counted in
+//! [`CheckReport::cycles_not_compared`] until the next recorded telemetry re-seeds the wheel
+//! state.
 
-use edm_disturbance::config::LoopMode;
 use edm_disturbance::{DisturbanceCycle, ServiceConfig};
 use edm_model::Model;
 use edm_msgs::describe::MessageDesc;
 use edm_msgs::{
-    DisturbanceReport, Event, EventCode, Health, JointCommand, SimState, Source, Topic,
-    WheelCommand, WheelTelemetry,
+    DisturbanceReport, Event, EventCode, JointCommand, Source, Topic, WheelCommand, WheelTelemetry,
 };
 
 use crate::RecordingError;
@@ -31,6 +32,9 @@ use crate::reader::Recording;
 
 /// Report fields that measure the computation's wall-clock time: not compared.
 pub const UNCOMPARED_REPORT_FIELDS: [&str; 2] = ["compute_stamp_ns", "compute_time_ns"];
+/// Wheel-command fields not compared: the cycle number (the replay does not run the cycles
+/// the recorder missed, so its count falls behind; gaps are what the check reads it for).
+pub const UNCOMPARED_WHEEL_FIELDS: [&str; 1] = ["cycle"];
 
 /// Why the check could not run (a difference is an outcome, not an error).
 #[derive(Debug, thiserror::Error)]
@@ -90,6 +94,10 @@ pub struct CheckReport {
     /// the service's until telemetry re-seeds it. Reports are always compared (they depend
     /// on the command and the model only).
     pub cycles_not_compared: u64,
+    /// Recorded reports the replay did not compute: their cycle was missed by the recorder,
+    /// so the replay offered their command together with a newer one in the next recorded
+    /// cycle (and, like the service, computed only the newest).
+    pub reports_not_replayed: u64,
     /// The first difference, if any.
     pub difference: Option<Difference>,
 }
@@ -102,8 +110,7 @@ pub fn check(
 ) -> Result<CheckReport, CheckError> {
     let commands = recording.typed::<JointCommand>()?;
     let wheels = recording.typed::<WheelCommand>()?;
-    let mut telemetry = recording.typed::<WheelTelemetry>()?;
-    telemetry.sort_by_key(|t| t.value.stamp_ns);
+    let telemetry = recording.typed::<WheelTelemetry>()?;
     let reports = recording.typed::<DisturbanceReport>()?;
     let started = recording
         .typed::<Event>()?
@@ -132,66 +139,51 @@ pub fn check(
         reports_not_recorded: 0,
         commands_offered: 0,
         cycles_not_compared: 0,
+        reports_not_replayed: 0,
         difference: None,
     };
-    let sim_steps: Vec<(u64, u64)> = recording
-        .typed::<SimState>()?
+    // Every telemetry sample by its stamp: each wheel command names the one its cycle took.
+    let telemetry: std::collections::HashMap<u64, WheelTelemetry> = telemetry
         .iter()
-        .map(|s| (s.value.stamp_ns, s.value.step))
+        .rev()
+        .map(|t| (t.value.stamp_ns, t.value))
         .collect();
-    // The loop mode as the service ran it (command-line overrides included): its health
-    // says the period, 0 when it computes on command.
-    let health_period = recording
-        .typed::<Health>()?
-        .first()
-        .map(|h| h.value.period_ns);
-    let period = health_period.unwrap_or(config.loop_settings.period_ns);
-    let timer = match health_period {
-        Some(p) => p > 0,
-        None => config.loop_settings.mode == LoopMode::Timer,
-    };
-    let (mut ci, mut ti, mut si) = (0, 0, 0);
-    let mut previous_t: Option<u64> = None;
+    let mut ci = 0;
+    let mut previous_cycle: u64 = 0;
+    let mut superseded = std::collections::BTreeSet::new();
     // Wheel outputs are compared while the replay's wheel state is known to follow the
-    // service's: from the start, and again after a cycle that took telemetry.
+    // service's: from the start, and again after a cycle that took recorded telemetry
+    // right after a recorded cycle.
     let mut in_step = true;
     for (k, w) in wheels.iter().enumerate() {
         let recorded = &w.value;
         let t0 = recorded.compute_stamp_ns;
-        let mut offered = 0;
+        // The service numbers its cycles: a gap is a cycle the recorder missed (its
+        // commands, telemetry and integration step are unknown).
+        let missed = recorded.cycle != previous_cycle.wrapping_add(1);
+        previous_cycle = recorded.cycle;
+        let first = ci;
         while ci < commands.len() && commands[ci].value.sequence <= recorded.command_sequence {
             cycle.offer_command(&commands[ci].value, t0);
             ci += 1;
-            offered += 1;
         }
-        out.commands_offered += offered;
-        let mut newest = None;
-        while ti < telemetry.len() && telemetry[ti].value.stamp_ns < t0 {
-            newest = Some(telemetry[ti].value);
-            ti += 1;
+        out.commands_offered += (ci - first) as u64;
+        if missed && ci > first + 1 {
+            superseded.extend(commands[first..ci - 1].iter().map(|c| c.value.sequence));
         }
-        // Samples the recorder missed since the previous cycle: simulator steps skipped
-        // (their telemetry too), a timer period without a wheel command, or (on-command)
-        // more than one command in one cycle (one of its cycles missing).
-        let mut missed = match previous_t {
-            None => false,
-            Some(p) if timer => t0.saturating_sub(p) > period + period / 2,
-            Some(_) => offered > 1,
-        };
-        while si < sim_steps.len() && sim_steps[si].0 < t0 {
-            if si > 0 && sim_steps[si].1 > sim_steps[si - 1].1 + 1 {
-                missed = true;
-            }
-            si += 1;
-        }
-        previous_t = Some(t0);
         if missed {
             in_step = false;
         }
-        if let Some(t) = newest {
-            cycle.offer_telemetry(&t);
-            if !missed {
-                in_step = true;
+        if recorded.telemetry_stamp_ns != 0 {
+            match telemetry.get(&recorded.telemetry_stamp_ns) {
+                Some(t) => {
+                    cycle.offer_telemetry(t);
+                    if !missed {
+                        in_step = true;
+                    }
+                }
+                // The cycle took telemetry the recorder missed.
+                None => in_step = false,
             }
         }
         let outcome = cycle.step(t0);
@@ -241,8 +233,10 @@ pub fn check(
         }
         cycle.clear_events();
     }
-    // A report the service published that the replay never computed.
-    if let Some((seq, _)) = recorded_reports.iter().find(|(_, (_, seen))| !seen) {
+    // A report the service published that the replay never computed (and could have).
+    let unseen = || recorded_reports.iter().filter(|(_, (_, seen))| !seen);
+    out.reports_not_replayed = unseen().filter(|(s, _)| superseded.contains(*s)).count() as u64;
+    if let Some((seq, _)) = unseen().find(|(s, _)| !superseded.contains(*s)) {
         out.difference = Some(Difference {
             topic: Topic::DisturbanceReport.suffix(),
             sequence: *seq,
@@ -262,7 +256,9 @@ fn first_field_difference(
     replayed: &[u8],
 ) -> Option<(String, String, String)> {
     for f in &desc.fields {
-        if desc.name == "DisturbanceReport" && UNCOMPARED_REPORT_FIELDS.contains(&f.name) {
+        if desc.name == "DisturbanceReport" && UNCOMPARED_REPORT_FIELDS.contains(&f.name)
+            || desc.name == "WheelCommand" && UNCOMPARED_WHEEL_FIELDS.contains(&f.name)
+        {
             continue;
         }
         let a = &recorded[f.offset..f.offset + f.size];

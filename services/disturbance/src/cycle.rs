@@ -146,8 +146,11 @@ impl DisturbanceCycle {
             self.wheels
                 .integrate(now_ns.saturating_sub(last) as f64 * 1e-9);
         }
+        // Which telemetry this cycle used, so a replay offers exactly that one.
+        self.wheel_command.telemetry_stamp_ns = 0;
         if let Some(t) = self.pending_telemetry.take() {
             self.wheels.follow(&t);
+            self.wheel_command.telemetry_stamp_ns = t.stamp_ns;
         }
         self.last_step_ns = Some(now_ns);
         self.health.cycles += 1;
@@ -297,6 +300,7 @@ impl DisturbanceCycle {
         let w = &mut self.wheel_command;
         let m = self.wheels.cluster().len();
         w.compute_stamp_ns = now_ns;
+        w.cycle = self.health.cycles;
         w.output_mode = mode.code();
         w.torque_b_nm = (*self.wheels.torque_b()).into();
         w.commanded_nm[..m].copy_from_slice(self.wheels.commanded());

@@ -56,6 +56,10 @@ impl Recorded for WheelCommand {
     fn stamp_ns(&self) -> u64 {
         self.compute_stamp_ns
     }
+    /// One wheel command per service cycle, numbered by the cycle.
+    fn sequence(&self) -> Option<u64> {
+        Some(self.cycle)
+    }
 }
 impl Recorded for SaturationWarning {
     fn stamp_ns(&self) -> u64 {

@@ -106,6 +106,14 @@ fn wheel_command() -> MessageDesc {
             field!(T, compute_stamp_ns)
                 .unit(NS)
                 .means("when it was computed, CLOCK_MONOTONIC"),
+            field!(T, cycle).means(
+                "the service cycle that computed it, from 1; one wheel command per cycle, so a \
+                 gap is a missed wheel command",
+            ),
+            field!(T, telemetry_stamp_ns).unit(NS).means(
+                "stamp_ns of the wheel telemetry this cycle took over before computing; 0 when \
+                 no new telemetry had arrived (what a replay offers the cycle)",
+            ),
             field!(T, wheel_count).means("wheels used in the wheel-indexed arrays"),
             field!(T, output_mode)
                 .codes("OutputMode")

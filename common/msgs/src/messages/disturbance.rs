@@ -74,11 +74,17 @@ impl DisturbanceReport {
 /// The feedforward wheel command, before and after limits.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("edm::WheelCommand::v1")]
+#[type_name("edm::WheelCommand::v2")]
 pub struct WheelCommand {
     pub command_sequence: u64,
     pub command_stamp_ns: u64,
     pub compute_stamp_ns: u64,
+    /// The service's cycle that computed it, from 1; one wheel command per cycle, so a gap
+    /// is a wheel command a subscriber missed (v2).
+    pub cycle: u64,
+    /// `stamp_ns` of the wheel telemetry this cycle took over before computing (ns,
+    /// the telemetry's own stamp); 0 when no new telemetry had arrived (v2).
+    pub telemetry_stamp_ns: u64,
     pub wheel_count: u32,
     /// [`crate::OutputMode`] code.
     pub output_mode: u8,
@@ -102,6 +108,8 @@ impl WheelCommand {
         command_sequence: 0,
         command_stamp_ns: 0,
         compute_stamp_ns: 0,
+        cycle: 0,
+        telemetry_stamp_ns: 0,
         wheel_count: 0,
         output_mode: 0,
         reserved: [0; 3],

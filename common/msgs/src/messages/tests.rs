@@ -28,7 +28,7 @@ fn layouts_are_what_peers_expect() {
         size_of::<DisturbanceReport>(),
         48 + 8 * (3 * J + 4 + J * J + 9)
     );
-    assert_eq!(size_of::<WheelCommand>(), 32 + 24 + 8 * W * 4 + W);
+    assert_eq!(size_of::<WheelCommand>(), 48 + 24 + 8 * W * 4 + W);
     assert_eq!(size_of::<SaturationWarning>(), 32);
     assert_eq!(size_of::<Event>(), 32);
     assert_eq!(size_of::<Health>(), 8 * 18 + 16);
