@@ -16,6 +16,9 @@ use edm_recording::gaps::GapCounter;
 #[derive(Debug)]
 pub struct Sample {
     pub topic: Topic,
+    /// A queued topic (every sample must be recorded): when the writer falls behind, the
+    /// latest-value topics give way to these (see `runner::QUEUE_CAPACITY`).
+    pub queued: bool,
     /// Wall clock at receipt (ns since the Unix epoch).
     pub log_time_ns: u64,
     /// The message's own stamp mapped to the wall clock (ns since the Unix epoch).
@@ -26,6 +29,9 @@ pub struct Sample {
 
 /// A payload the recorder knows: its stamp and, where it has one, its sequence number.
 pub trait Recorded: Message {
+    /// A queued topic, recorded without loss (joint commands, warnings, events); the rest
+    /// are latest-value topics, whose misses are counted.
+    const QUEUED: bool = false;
     /// The message's `CLOCK_MONOTONIC` stamp (ns).
     fn stamp_ns(&self) -> u64;
     /// A number that grows by one per sample, for counting missed samples.
@@ -35,6 +41,7 @@ pub trait Recorded: Message {
 }
 
 impl Recorded for JointCommand {
+    const QUEUED: bool = true;
     fn stamp_ns(&self) -> u64 {
         self.stamp_ns
     }
@@ -62,11 +69,13 @@ impl Recorded for WheelCommand {
     }
 }
 impl Recorded for SaturationWarning {
+    const QUEUED: bool = true;
     fn stamp_ns(&self) -> u64 {
         self.stamp_ns
     }
 }
 impl Recorded for Event {
+    const QUEUED: bool = true;
     fn stamp_ns(&self) -> u64 {
         self.stamp_ns
     }
@@ -131,6 +140,7 @@ impl<T: Recorded> Port<T> {
             }
             let sample = Sample {
                 topic: T::TOPIC,
+                queued: T::QUEUED,
                 log_time_ns,
                 publish_time_ns: clock.wall_of(m.stamp_ns()),
                 payload: bytes_of(m).into(),

@@ -1,7 +1,9 @@
 //! The recorder's loop: joins the pipeline through the service shell, wakes on the topics'
 //! event services (and a 100 ms tick for `--duration`, progress and Ctrl-C), takes every
 //! sample and hands it to the writer thread over a bounded `crossbeam` channel, so file I/O
-//! never delays receipt. A full channel drops the sample and counts it (never blocks).
+//! never delays receipt. A full channel drops the sample and counts it (never blocks); a
+//! latest-value sample is dropped already when the channel is half full, so the queued
+//! topics keep the other half.
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -21,6 +23,11 @@ use crate::receive::{Clock, Ports, Sample, TopicCounts};
 /// Samples the writer queue holds (≈ 1 s of every topic at 1 kHz; at most ≈ 80 MB of
 /// reports).
 pub const QUEUE_CAPACITY: usize = 8192;
+/// Latest-value samples are queued only while the writer queue holds fewer than this: when
+/// the writer falls behind (encoding ≈ 10 000 reports/s is more than it can do on a small
+/// machine) they are dropped and counted, and the rest of the queue stays free for the
+/// queued topics, which must not lose a sample. One queue keeps the file in receipt order.
+pub const LATEST_VALUE_LIMIT: usize = QUEUE_CAPACITY / 2;
 /// The loop's tick: `--duration`, progress, and the model-info query are checked this often.
 const TICK_NS: u64 = 100_000_000;
 
@@ -247,9 +254,14 @@ fn receive_loop(
     let mut taken: u64 = 0;
     let mut last_report = (start, 0u64);
     let mut failure: Option<RecordError> = None;
-    let mut send = |s: Sample| match tx.try_send(s) {
-        Ok(()) => true,
-        Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
+    let mut send = |s: Sample| {
+        if !s.queued && tx.len() >= LATEST_VALUE_LIMIT {
+            return false;
+        }
+        match tx.try_send(s) {
+            Ok(()) => true,
+            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
+        }
     };
     loop {
         if shutdown_requested()
