@@ -26,6 +26,12 @@ pub trait Message: Debug + Copy + ZeroCopySend + 'static {
 }
 
 const LATEST: StreamSettings = StreamSettings::latest_value();
+/// The queue a recorder asks for on a small payload's stream ([`Bus::deep_subscriber`]):
+/// 256 ms at 1 kHz, 25.6 ms at 10 kHz without being scheduled before a sample is missed.
+pub const DEEP_BUFFER: usize = 256;
+/// The same for the ≈ 9 KiB reports (each publisher preallocates
+/// `max_subscribers · (max_buffer + 2)` samples: ≈ 9.6 MB at 64): 64 ms at 1 kHz.
+pub const DEEP_REPORT_BUFFER: usize = 64;
 
 macro_rules! message {
     ($t:ty, $topic:expr, $settings:expr, $why:literal) => {
@@ -42,52 +48,55 @@ macro_rules! message {
 message!(
     JointCommand,
     Topic::JointCommand,
-    LATEST.with_buffer(32),
+    LATEST.with_buffer(32).with_max_buffer(DEEP_BUFFER),
     "Commands: 32 queued, so a 10 kHz consumer validates every one (sequence checks) even \
-     when several arrive between two of its cycles."
+     when several arrive between two of its cycles; a recorder queues 256."
 );
 message!(
     DisturbanceReport,
     Topic::DisturbanceReport,
-    LATEST.with_buffer(4),
-    "Reports (≈9 KiB each): latest value wins, 4 queued for monitors that read in bursts."
+    LATEST.with_buffer(4).with_max_buffer(DEEP_REPORT_BUFFER),
+    "Reports (≈9 KiB each): latest value wins, 4 queued for monitors that read in bursts; a \
+     recorder queues 64."
 );
 message!(
     WheelCommand,
     Topic::WheelCommand,
-    LATEST.with_buffer(4),
-    "Wheel commands: latest value wins."
+    LATEST.with_buffer(4).with_max_buffer(DEEP_BUFFER),
+    "Wheel commands: latest value wins; a recorder queues 256."
 );
 message!(
     SaturationWarning,
     Topic::SaturationWarning,
     StreamSettings {
         history: 8,
-        ..LATEST.with_buffer(64)
+        ..LATEST.with_buffer(64).with_max_buffer(DEEP_BUFFER)
     },
-    "Warnings: none may be lost between a monitor's reads; a late monitor sees the last 8."
+    "Warnings: none may be lost between a monitor's reads; a late monitor sees the last 8; a \
+     recorder queues 256."
 );
 message!(
     Event,
     Topic::Event,
     StreamSettings {
         history: 16,
-        ..LATEST.with_buffer(64)
+        ..LATEST.with_buffer(64).with_max_buffer(DEEP_BUFFER)
     },
-    "Events: none may be lost between a monitor's reads; a late monitor sees the last 16."
+    "Events: none may be lost between a monitor's reads; a late monitor sees the last 16; a \
+     recorder queues 256."
 );
 message!(Health, Topic::Health, LATEST, "Health: latest value wins.");
 message!(
     SimState,
     Topic::SimState,
-    LATEST.with_buffer(4),
-    "Simulator state: latest value wins."
+    LATEST.with_buffer(4).with_max_buffer(DEEP_BUFFER),
+    "Simulator state: latest value wins; a recorder queues 256."
 );
 message!(
     WheelTelemetry,
     Topic::WheelTelemetry,
-    LATEST.with_buffer(4),
-    "Wheel telemetry: latest value wins."
+    LATEST.with_buffer(4).with_max_buffer(DEEP_BUFFER),
+    "Wheel telemetry: latest value wins; a recorder queues 256."
 );
 
 /// Errors opening a port.
@@ -153,6 +162,19 @@ impl<'n> Bus<'n> {
                 source,
             }
         })
+    }
+
+    /// A subscriber of `T` that queues the deepest queue its stream allows
+    /// ([`StreamSettings::max_buffer`]): for a recorder, which must not miss samples while it
+    /// is not scheduled for a few periods.
+    pub fn deep_subscriber<T: Message>(&self) -> Result<StreamSubscriber<T>, BusError> {
+        let name = self.topics.name(T::TOPIC);
+        let settings = T::stream_settings();
+        StreamSubscriber::create_with_buffer(self.node, &name, &settings, settings.max_buffer)
+            .map_err(|source| BusError::Stream {
+                topic: name,
+                source,
+            })
     }
 
     /// The model-information server (one per disturbance service).

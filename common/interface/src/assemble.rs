@@ -100,7 +100,8 @@ fn topic<T: Message>(
         consumers: consumers.to_owned(),
         qos_reason: qos_reason.to_owned(),
         qos: StreamQosDoc {
-            subscriber_max_buffer_size: s.buffer as u64,
+            subscriber_max_buffer_size: s.max_buffer.max(s.buffer) as u64,
+            subscriber_buffer_size: s.buffer as u64,
             history_size: s.history as u64,
             max_publishers: s.max_publishers as u64,
             max_subscribers: s.max_subscribers as u64,

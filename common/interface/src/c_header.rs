@@ -171,6 +171,7 @@ pub fn to_c_header(doc: &Interface) -> String {
         let _ = writeln!(out, "#define {p} \"{}\"", t.topic);
         for (k, v) in [
             ("SUBSCRIBER_MAX_BUFFER_SIZE", q.subscriber_max_buffer_size),
+            ("SUBSCRIBER_BUFFER_SIZE", q.subscriber_buffer_size),
             ("HISTORY_SIZE", q.history_size),
             ("MAX_PUBLISHERS", q.max_publishers),
             ("MAX_SUBSCRIBERS", q.max_subscribers),

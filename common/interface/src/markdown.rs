@@ -106,23 +106,25 @@ fn settings(out: &mut String, doc: &Interface) {
 fn topics(out: &mut String, doc: &Interface) {
     out.push_str("## 3. Publish-subscribe topics\n\n");
     out.push_str(
-        "Every end opens the service with these numbers (`buffer` = \
-         subscriber_max_buffer_size, `history` = history_size, `borrowed` = \
+        "Every end opens the service with these numbers (`max buffer` = \
+         subscriber_max_buffer_size; `buffer` = the subscriber's buffer_size, a recorder asks \
+         for the max buffer; `history` = history_size, `borrowed` = \
          subscriber_max_borrowed_samples, `loaned` = publisher_max_loaned_samples). \
          User header of every stream: ",
     );
     if let Some(t) = doc.topics.first() {
         out.push_str(&header_text(&t.user_header));
     }
-    out.push_str("\n\n| topic | payload | buffer | history | publishers | subscribers | nodes | borrowed | loaned | safe overflow |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    out.push_str("\n\n| topic | payload | buffer | max buffer | history | publishers | subscribers | nodes | borrowed | loaned | safe overflow |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for t in &doc.topics {
         let q = &t.qos;
         let _ = writeln!(
             out,
-            "| `{}` | [`{}`](#{}) | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| `{}` | [`{}`](#{}) | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             t.service_name,
             t.payload,
             t.payload.to_lowercase(),
+            q.subscriber_buffer_size,
             q.subscriber_max_buffer_size,
             q.history_size,
             q.max_publishers,

@@ -79,7 +79,10 @@ pub struct HeaderDoc {
 /// The publish-subscribe QoS every end of a stream uses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StreamQosDoc {
+    /// The service's deepest subscriber queue (a recorder asks for it).
     pub subscriber_max_buffer_size: u64,
+    /// The queue an ordinary subscriber asks for (`buffer_size`), at most the above.
+    pub subscriber_buffer_size: u64,
     pub history_size: u64,
     pub max_publishers: u64,
     pub max_subscribers: u64,

@@ -112,7 +112,7 @@ impl<T: Debug + ZeroCopySend + 'static> Services<T> {
             .service_builder(&service_name)
             .publish_subscribe::<T>()
             .enable_safe_overflow(SAFE_OVERFLOW)
-            .subscriber_max_buffer_size(settings.buffer)
+            .subscriber_max_buffer_size(settings.max_buffer.max(settings.buffer))
             .history_size(settings.history)
             .subscriber_max_borrowed_samples(SUBSCRIBER_MAX_BORROWED_SAMPLES)
             .max_publishers(settings.max_publishers)
@@ -367,6 +367,7 @@ pub(crate) fn check_event(
 pub(crate) fn settings_of(pubsub: &PubSubConfig, event: &EventConfig) -> StreamSettings {
     StreamSettings {
         buffer: pubsub.subscriber_max_buffer_size(),
+        max_buffer: pubsub.subscriber_max_buffer_size(),
         history: pubsub.history_size(),
         max_publishers: pubsub.max_publishers(),
         max_subscribers: pubsub.max_subscribers(),

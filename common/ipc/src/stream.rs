@@ -74,13 +74,18 @@ pub mod event_ids {
 /// the topic table).
 ///
 /// Each publisher preallocates (and zeroes, at creation)
-/// `max_subscribers · (buffer + 2) + history + 2` samples of `T` in shared memory
+/// `max_subscribers · (max_buffer + 2) + history + 2` samples of `T` in shared memory
 /// (iceoryx2 0.10's formula; 67 samples for [`StreamSettings::latest_value`]): lower
 /// `max_subscribers` for large payloads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StreamSettings {
     /// Samples a subscriber queues; when full the oldest is overwritten (latest value wins).
     pub buffer: usize,
+    /// The deepest queue a subscriber may ask for (the service's
+    /// `subscriber_max_buffer_size`, at least `buffer`): a recorder, which must not miss a
+    /// sample while it is not scheduled for a few periods, asks for it
+    /// ([`StreamSubscriber::create_with_buffer`]); every other subscriber queues `buffer`.
+    pub max_buffer: usize,
     /// Samples a subscriber that connects late receives from each publisher (0 or 1 for
     /// latest-value streams; ≤ `buffer`).
     pub history: usize,
@@ -101,6 +106,7 @@ impl StreamSettings {
     pub const fn latest_value() -> Self {
         Self {
             buffer: 2,
+            max_buffer: 2,
             history: 1,
             max_publishers: 4,
             max_subscribers: 16,
@@ -109,9 +115,24 @@ impl StreamSettings {
         }
     }
 
-    /// The same settings with another subscriber queue length.
+    /// The same settings with another subscriber queue length (the deepest allowed queue
+    /// grows with it).
     pub const fn with_buffer(mut self, buffer: usize) -> Self {
         self.buffer = buffer;
+        if self.max_buffer < buffer {
+            self.max_buffer = buffer;
+        }
+        self
+    }
+
+    /// The same settings allowing subscribers a queue of up to `max_buffer` samples (never
+    /// less than `buffer`).
+    pub const fn with_max_buffer(mut self, max_buffer: usize) -> Self {
+        self.max_buffer = if max_buffer < self.buffer {
+            self.buffer
+        } else {
+            max_buffer
+        };
         self
     }
 
@@ -414,11 +435,24 @@ pub struct StreamSubscriber<T: Debug + ZeroCopySend + 'static> {
 }
 
 impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
-    /// Opens or creates stream `name` and a subscriber with a listener on it.
+    /// Opens or creates stream `name` and a subscriber with a listener on it, queueing
+    /// `settings.buffer` samples.
     pub fn create(
         node: &IpcNode,
         name: &str,
         settings: &StreamSettings,
+    ) -> Result<Self, StreamCreateError> {
+        Self::create_with_buffer(node, name, settings, settings.buffer)
+    }
+
+    /// As [`StreamSubscriber::create`], queueing `buffer` samples: at most the service's
+    /// `subscriber_max_buffer_size` (`settings.max_buffer`, or what the service's creator
+    /// chose), at least one.
+    pub fn create_with_buffer(
+        node: &IpcNode,
+        name: &str,
+        settings: &StreamSettings,
+        buffer: usize,
     ) -> Result<Self, StreamCreateError> {
         let services = Services::<T>::open_or_create(node, name, settings, StreamEnd::Subscriber)?;
         // Listener first: a publisher that appears in between wakes it.
@@ -434,9 +468,9 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
             .pubsub
             .subscriber_builder()
             .buffer_size(
-                settings
-                    .buffer
-                    .min(services.pubsub.static_config().subscriber_max_buffer_size()),
+                buffer
+                    .min(services.pubsub.static_config().subscriber_max_buffer_size())
+                    .max(1),
             )
             .create()
             .map_err(|source| StreamCreateError::Subscriber {

@@ -200,3 +200,32 @@ fn a_setting_that_does_not_serve_the_end_is_named_with_both_values() {
     drop((typed, service, client));
     assert!(domain.leftovers().unwrap().is_empty());
 }
+
+#[test]
+fn a_deep_subscriber_queues_the_services_max_buffer_and_the_others_their_buffer() {
+    let domain = TestDomain::new().unwrap();
+    let node = IpcNode::create("deep", domain.settings()).unwrap();
+    let settings = StreamSettings::latest_value()
+        .with_buffer(2)
+        .with_max_buffer(16);
+    let ordinary = StreamSubscriber::<Sample>::create(&node, TOPIC, &settings).unwrap();
+    let deep = StreamSubscriber::<Sample>::create_with_buffer(&node, TOPIC, &settings, 16).unwrap();
+    // Asking for more than the service allows gets the service's maximum.
+    let capped =
+        StreamSubscriber::<Sample>::create_with_buffer(&node, TOPIC, &settings, 99).unwrap();
+    let publisher = StreamPublisher::<Sample>::create(&node, TOPIC, &settings).unwrap();
+    assert_eq!(ordinary.service_settings().max_buffer, 16);
+    for seq in 1..=20 {
+        publisher.publish(Sample::new(seq)).unwrap();
+    }
+    let taken = |s: &StreamSubscriber<Sample>| {
+        let mut seen = Vec::new();
+        s.take_all(|x| seen.push(x.seq)).unwrap();
+        seen
+    };
+    assert_eq!(taken(&ordinary), vec![19, 20]);
+    assert_eq!(taken(&deep), (5..=20).collect::<Vec<_>>());
+    assert_eq!(taken(&capped), (5..=20).collect::<Vec<_>>());
+    // with_max_buffer never goes below the buffer.
+    assert_eq!(settings.with_max_buffer(1).max_buffer, 2);
+}

@@ -120,7 +120,7 @@ pub struct Port<T: Recorded> {
 impl<T: Recorded> Port<T> {
     fn open(bus: &Bus<'_>) -> Result<Port<T>, BusError> {
         Ok(Port {
-            subscriber: bus.subscriber::<T>()?,
+            subscriber: bus.deep_subscriber::<T>()?,
             counts: Cell::new(TopicCounts::default()),
         })
     }

@@ -281,7 +281,7 @@ class StreamSubscriber(Generic[T]):
             # Listener first: a publisher that appears in between wakes it.
             self._listener = self._services.event.listener_builder().create()
             self._subscriber = (
-                self._services.pubsub.subscriber_builder().buffer_size(qos["subscriber_max_buffer_size"]).create()
+                self._services.pubsub.subscriber_builder().buffer_size(qos["subscriber_buffer_size"]).create()
             )
         except Exception as e:
             raise ConnectError(f"stream {name!r}: subscriber") from e

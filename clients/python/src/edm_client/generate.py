@@ -111,6 +111,7 @@ def _tables(doc: dict, key: str) -> list[dict]:
 
 PUBSUB_QOS = (
     "subscriber_max_buffer_size",
+    "subscriber_buffer_size",
     "history_size",
     "max_publishers",
     "max_subscribers",
