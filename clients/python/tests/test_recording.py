@@ -1,8 +1,9 @@
 """Acceptance of `edm demo --record`, read with independent tools: the `mcap` package opens
 the file, `jsonschema` validates every message against its channel's schema, and the counts
-are checked; then `edm replay --check` finds the first difference after one link mass of the
-recorded model was edited (the file rewritten by `mcap`'s writer). Reports without gaps and a
-clean replay of an unedited recording are not guaranteed yet (KNOWN_GAP below)."""
+are checked; reports are recorded without gaps (the recorder queues deep on the
+latest-value topics); `edm replay --check` finds no difference in an unedited recording
+(each wheel command names the telemetry its cycle used) and the first difference after one
+link mass of the recorded model was edited (the file rewritten by `mcap`'s writer)."""
 
 from __future__ import annotations
 
@@ -90,22 +91,6 @@ def test_every_message_matches_its_schema_and_counts_are_complete(recording):
     assert len(first["q_rad_or_m"]) == 32 and first["dof"] == 3
 
 
-# Issue 11, open: what the recorder does not guarantee yet. `disturbance_report` and
-# `wheel_command` are latest-value topics (subscriber buffer 4): when the recorder's receiver
-# is not scheduled for 4 ms it misses some (it counts them from the sequence numbers), and the
-# replay check re-creates the service's cycles from the recorded wheel commands and the
-# newest telemetry stamped before each, which is not always the telemetry the service had
-# received. Both fail in about half the runs on a quiet 2-core machine (measured 2026-12-17);
-# they stay here, visibly expected to fail, until the service records which inputs each
-# cycle used.
-KNOWN_GAP = pytest.mark.xfail(
-    strict=False,
-    reason="issue 11 (open): latest-value reports can be missed by the recorder; the replay "
-    "check does not know which telemetry each cycle used",
-)
-
-
-@KNOWN_GAP
 def test_reports_are_recorded_without_gaps(recording):
     _summary, _metadata, messages = read_all(recording)
     steps = round(DEMO_SECONDS / STEP_S) + 1
@@ -115,7 +100,6 @@ def test_reports_are_recorded_without_gaps(recording):
     assert reports == list(range(1, steps + 1)), "report sequence numbers without gaps"
 
 
-@KNOWN_GAP
 def test_replay_check_finds_no_difference(bins, recording):
     run = subprocess.run(
         [str(bins["edm"]), "replay", str(recording), "--check"],
