@@ -197,7 +197,11 @@ fn write_json_string(s: &str, out: &mut Vec<u8>) {
 }
 
 fn encode_f64(x: f64, out: &mut Vec<u8>) {
-    if x.is_nan() {
+    if x.to_bits() == 0 {
+        // +0.0 as serde_json writes it: most of a report's numbers are the zeros of its
+        // arrays at capacity length, and the writer thread encodes thousands per second.
+        out.extend_from_slice(b"0.0");
+    } else if x.is_nan() {
         out.extend_from_slice(b"\"NaN\"");
     } else if x == f64::INFINITY {
         out.extend_from_slice(b"\"Infinity\"");
@@ -217,6 +221,11 @@ fn le<const N: usize>(b: &[u8]) -> [u8; N] {
 }
 
 fn encode_scalar(s: Scalar, b: &[u8], out: &mut Vec<u8>) {
+    if s != Scalar::F64 && b.iter().all(|&x| x == 0) {
+        // Zero, the common case of the arrays at capacity length (as `{v}` writes it).
+        out.push(b'0');
+        return;
+    }
     let mut write_int = |v: &dyn std::fmt::Display| {
         use std::io::Write;
         let _ = write!(out, "{v}");
@@ -409,6 +418,27 @@ mod tests {
         DisturbanceReport, Event, Health, JointCommand, SaturationWarning, SimState, WheelCommand,
         WheelTelemetry,
     };
+
+    #[test]
+    fn the_zero_shortcuts_write_what_serde_json_writes() {
+        for x in [0.0f64, -0.0, 1.5, f64::MIN_POSITIVE] {
+            let mut out = Vec::new();
+            encode_f64(x, &mut out);
+            assert_eq!(out, serde_json::to_vec(&x).unwrap(), "{x:?}");
+        }
+        for (s, b) in [
+            (Scalar::U8, &[0u8][..]),
+            (Scalar::U32, &[0, 0, 0, 0]),
+            (Scalar::U64, &[0; 8]),
+            (Scalar::I64, &[0; 8]),
+            (Scalar::U64, &[7, 0, 0, 0, 0, 0, 0, 0]),
+        ] {
+            let mut out = Vec::new();
+            encode_scalar(s, b, &mut out);
+            let expected = if b[0] == 0 { "0" } else { "7" };
+            assert_eq!(out, expected.as_bytes());
+        }
+    }
 
     fn round_trip<T: Message + PartialEq>(value: T) {
         let codec = Codec::of::<T>();
