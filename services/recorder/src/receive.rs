@@ -125,6 +125,11 @@ impl<T: Recorded> Port<T> {
         })
     }
 
+    /// The topic it subscribes.
+    pub fn subscriber_topic(&self) -> Topic {
+        T::TOPIC
+    }
+
     /// Takes every queued sample; `send` hands one on and says whether there was room.
     fn take(
         &self,
@@ -267,8 +272,22 @@ impl Ports {
         clock: &Clock,
         send: &mut impl FnMut(Sample) -> bool,
     ) -> Result<usize, StreamReceiveError> {
+        self.take_from(|_| true, clock, send)
+    }
+
+    /// Takes everything queued on the topics `which` selects (those whose wake-up fired:
+    /// every sample wakes its subscriber, so the others have nothing new, and each take
+    /// costs a system call to drain the wake-ups); returns the samples taken.
+    pub fn take_from(
+        &self,
+        which: impl Fn(Topic) -> bool,
+        clock: &Clock,
+        send: &mut impl FnMut(Sample) -> bool,
+    ) -> Result<usize, StreamReceiveError> {
         let mut n = 0;
-        each_port!(self, |p| n += p.take(clock, send)?);
+        each_port!(self, |p| if which(topic_of(p)) {
+            n += p.take(clock, send)?
+        });
         Ok(n)
     }
 

@@ -227,11 +227,12 @@ fn receive_loop(
 ) -> Result<(), RecordError> {
     let waitset = LoopWaitSet::new()?;
     let tick = PeriodicTimer::new(TICK_NS)?;
+    // (index in the topic table, attachment) of every recorded topic.
     let mut guards = Vec::new();
     macro_rules! attach {
         ($($port:ident),*) => {$(
             if let Some(p) = &ports.$port {
-                guards.push(waitset.attach(&p.subscriber)?);
+                guards.push((topic_index(p.subscriber_topic()), waitset.attach(&p.subscriber)?));
             }
         )*};
     }
@@ -271,13 +272,23 @@ fn receive_loop(
         {
             break;
         }
+        // Which topics woke the loop; the tick (every 100 ms) takes from all of them.
+        let mut fired = [false; Topic::ALL.len()];
+        let mut ticked = false;
         waitset.wait(|id| {
             if id.has_event_from(&tick_guard) {
                 let _ = tick.read();
+                ticked = true;
+            }
+            for (i, g) in &guards {
+                if id.has_event_from(g) {
+                    fired[*i] = true;
+                }
             }
             CallbackProgression::Continue
         })?;
-        match ports.take_all(clock, &mut send) {
+        let which = |t: Topic| ticked || fired[topic_index(t)];
+        match ports.take_from(which, clock, &mut send) {
             Ok(n) => taken += n as u64,
             Err(e) => failure = Some(e.into()),
         }
@@ -303,3 +314,8 @@ fn receive_loop(
 }
 
 use edm_ipc::CallbackProgression;
+
+/// The position of `topic` in [`Topic::ALL`].
+fn topic_index(topic: Topic) -> usize {
+    Topic::ALL.iter().position(|t| *t == topic).unwrap_or(0)
+}
