@@ -16,6 +16,9 @@ use edm_recording::gaps::GapCounter;
 #[derive(Debug)]
 pub struct Sample {
     pub topic: Topic,
+    /// A queued topic (every sample must be recorded): when the writer falls behind, the
+    /// latest-value topics give way to these (see `runner::QUEUE_CAPACITY`).
+    pub queued: bool,
     /// Wall clock at receipt (ns since the Unix epoch).
     pub log_time_ns: u64,
     /// The message's own stamp mapped to the wall clock (ns since the Unix epoch).
@@ -26,6 +29,9 @@ pub struct Sample {
 
 /// A payload the recorder knows: its stamp and, where it has one, its sequence number.
 pub trait Recorded: Message {
+    /// A queued topic, recorded without loss (joint commands, warnings, events); the rest
+    /// are latest-value topics, whose misses are counted.
+    const QUEUED: bool = false;
     /// The message's `CLOCK_MONOTONIC` stamp (ns).
     fn stamp_ns(&self) -> u64;
     /// A number that grows by one per sample, for counting missed samples.
@@ -35,6 +41,7 @@ pub trait Recorded: Message {
 }
 
 impl Recorded for JointCommand {
+    const QUEUED: bool = true;
     fn stamp_ns(&self) -> u64 {
         self.stamp_ns
     }
@@ -56,13 +63,19 @@ impl Recorded for WheelCommand {
     fn stamp_ns(&self) -> u64 {
         self.compute_stamp_ns
     }
+    /// One wheel command per service cycle, numbered by the cycle.
+    fn sequence(&self) -> Option<u64> {
+        Some(self.cycle)
+    }
 }
 impl Recorded for SaturationWarning {
+    const QUEUED: bool = true;
     fn stamp_ns(&self) -> u64 {
         self.stamp_ns
     }
 }
 impl Recorded for Event {
+    const QUEUED: bool = true;
     fn stamp_ns(&self) -> u64 {
         self.stamp_ns
     }
@@ -107,9 +120,14 @@ pub struct Port<T: Recorded> {
 impl<T: Recorded> Port<T> {
     fn open(bus: &Bus<'_>) -> Result<Port<T>, BusError> {
         Ok(Port {
-            subscriber: bus.subscriber::<T>()?,
+            subscriber: bus.deep_subscriber::<T>()?,
             counts: Cell::new(TopicCounts::default()),
         })
+    }
+
+    /// The topic it subscribes.
+    pub fn subscriber_topic(&self) -> Topic {
+        T::TOPIC
     }
 
     /// Takes every queued sample; `send` hands one on and says whether there was room.
@@ -127,6 +145,7 @@ impl<T: Recorded> Port<T> {
             }
             let sample = Sample {
                 topic: T::TOPIC,
+                queued: T::QUEUED,
                 log_time_ns,
                 publish_time_ns: clock.wall_of(m.stamp_ns()),
                 payload: bytes_of(m).into(),
@@ -253,8 +272,22 @@ impl Ports {
         clock: &Clock,
         send: &mut impl FnMut(Sample) -> bool,
     ) -> Result<usize, StreamReceiveError> {
+        self.take_from(|_| true, clock, send)
+    }
+
+    /// Takes everything queued on the topics `which` selects (those whose wake-up fired:
+    /// every sample wakes its subscriber, so the others have nothing new, and each take
+    /// costs a system call to drain the wake-ups); returns the samples taken.
+    pub fn take_from(
+        &self,
+        which: impl Fn(Topic) -> bool,
+        clock: &Clock,
+        send: &mut impl FnMut(Sample) -> bool,
+    ) -> Result<usize, StreamReceiveError> {
         let mut n = 0;
-        each_port!(self, |p| n += p.take(clock, send)?);
+        each_port!(self, |p| if which(topic_of(p)) {
+            n += p.take(clock, send)?
+        });
         Ok(n)
     }
 
