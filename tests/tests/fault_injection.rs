@@ -76,6 +76,23 @@ fn backtraces(pid: i32) -> String {
     }
 }
 
+/// CPU time a process used over one second (clock ticks, user + system): tells a spinning
+/// stall from a blocked one.
+fn cpu_ticks_per_second(pid: i32) -> String {
+    let ticks = || -> Option<u64> {
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+        let after = &stat[stat.rfind(')')? + 2..];
+        let fields: Vec<&str> = after.split(' ').collect();
+        Some(fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?)
+    };
+    let first = ticks();
+    std::thread::sleep(Duration::from_secs(1));
+    match (first, ticks()) {
+        (Some(a), Some(b)) => format!("{} ticks of CPU in 1 s", b.saturating_sub(a)),
+        _ => "(/proc stat unreadable)".into(),
+    }
+}
+
 /// A stalled process's open descriptors (`/proc/PID/fd`), for the failure message.
 fn descriptors(pid: i32) -> String {
     let dir = format!("/proc/{pid}/fd");
@@ -332,9 +349,10 @@ fn random_sigkills_lose_nothing_and_leave_nothing() {
                     let proc = p.process(index[r]);
                     panic!(
                         "round {rounds}: {role} stalled at {b} after {} was killed; its stderr:\n{}\n\
-                         its descriptors:\n{}\nits threads:\n{}",
+                         {}; its descriptors:\n{}\nits threads:\n{}",
                         ROLES[victim],
                         tail(&proc.stderr()),
+                        cpu_ticks_per_second(proc.pid()),
                         descriptors(proc.pid()),
                         backtraces(proc.pid())
                     );

@@ -10,6 +10,7 @@
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use edm_bus::{Bus, BusError};
 use edm_ipc::{
@@ -335,40 +336,86 @@ fn timer_tick(
     state.housekeeping(commands, now_ns()).map(|_| ())
 }
 
-/// Timer mode: a CLOCK_MONOTONIC timerfd and the shutdown wake-up in an iceoryx2 WaitSet.
+/// Timer mode: a CLOCK_MONOTONIC timerfd and the shutdown wake-up in an iceoryx2 WaitSet,
+/// watched by a watchdog (see [`timer_waitset_until_lost`]).
 fn timer_waitset(
     state: &mut Loop<'_>,
     commands: &StreamSubscriber<JointCommand>,
 ) -> Result<(), ServiceError> {
-    let timer = PeriodicTimer::new(state.config.loop_settings.period_ns)?;
+    let period_ns = state.config.loop_settings.period_ns;
+    while let Some(quiet_ns) = timer_waitset_until_lost(state, commands)? {
+        tracing::error!(
+            "the loop's WaitSet delivered no timer expiry for {:.0} ms ({} periods): the loop \
+             goes on with a new timer and WaitSet (the old descriptors are left open, not \
+             closed: their numbers may belong to other files by now)",
+            quiet_ns as f64 * 1e-6,
+            quiet_ns / period_ns
+        );
+    }
+    Ok(())
+}
+
+/// How long the WaitSet may deliver no timer expiry before the loop takes it for lost (ns):
+/// 100 periods, at least 1 s.
+fn watchdog_ns(period_ns: u64) -> u64 {
+    period_ns.saturating_mul(100).max(1_000_000_000)
+}
+
+/// Runs the timer loop until shutdown (`None`) or until its WaitSet delivered no timer
+/// expiry for [`watchdog_ns`] (`Some(quiet ns)`). The second was seen twice in about 2 000
+/// SIGKILL rounds of the fault-injection test: the loop thread blocked in `epoll_wait` for
+/// ever while its timer no longer woke it (cause not found; RELIABILITY.md). The missed
+/// periods are counted as slips in one last cycle, the timer and WaitSet are forgotten (a
+/// descriptor number that was closed behind our back may be another file's now: closing it
+/// again could break that file), and the caller builds new ones.
+fn timer_waitset_until_lost(
+    state: &mut Loop<'_>,
+    commands: &StreamSubscriber<JointCommand>,
+) -> Result<Option<u64>, ServiceError> {
+    let period_ns = state.config.loop_settings.period_ns;
+    let watchdog = watchdog_ns(period_ns);
+    let timer = PeriodicTimer::new(period_ns)?;
     let mut grid = Grid::new(&timer);
     let waitset = LoopWaitSet::new()?;
     let tick = waitset.attach(&timer)?;
-    let _stop = waitset.attach_shutdown()?;
+    let stop = waitset.attach_shutdown()?;
     let mut failure = None;
+    let mut last_tick_ns = now_ns();
     while !shutdown_requested() && failure.is_none() {
-        let waited = waitset.wait(|id| {
-            if id.has_event_from(&tick) {
-                let outcome = timer
-                    .read()
-                    .map_err(ServiceError::from)
-                    .and_then(|e| match e {
-                        Some(e) => {
-                            let late = grid.advance(e.count, now_ns());
-                            timer_tick(state, commands, e.count, late)
-                        }
-                        None => Ok(()),
-                    });
-                if let Err(e) = outcome {
-                    failure = Some(e);
-                    return CallbackProgression::Stop;
+        let waited = waitset.wait_timeout(
+            |id| {
+                if id.has_event_from(&tick) {
+                    let outcome = timer
+                        .read()
+                        .map_err(ServiceError::from)
+                        .and_then(|e| match e {
+                            Some(e) => {
+                                last_tick_ns = now_ns();
+                                let late = grid.advance(e.count, last_tick_ns);
+                                timer_tick(state, commands, e.count, late)
+                            }
+                            None => Ok(()),
+                        });
+                    if let Err(e) = outcome {
+                        failure = Some(e);
+                        return CallbackProgression::Stop;
+                    }
                 }
-            }
-            CallbackProgression::Continue
-        });
+                CallbackProgression::Continue
+            },
+            Duration::from_nanos(watchdog),
+        );
         waited?;
+        let quiet_ns = now_ns().saturating_sub(last_tick_ns);
+        if failure.is_none() && quiet_ns >= watchdog {
+            state.run_cycle(commands, quiet_ns / period_ns)?;
+            drop((tick, stop));
+            std::mem::forget(waitset);
+            std::mem::forget(timer);
+            return Ok(Some(quiet_ns));
+        }
     }
-    failure.map_or(Ok(()), Err)
+    failure.map_or(Ok(None), Err)
 }
 
 /// Timer mode, waiting on the timerfd alone (no iceoryx2 WaitSet, no allocation per wake).
