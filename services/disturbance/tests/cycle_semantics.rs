@@ -135,7 +135,10 @@ fn commands_go_stale_to_zero_feedforward_and_resume() {
 fn a_command_stamped_longer_ago_than_the_timeout_gives_the_safe_output_however_late_it_came() {
     let (mut cycle, config) = setup();
     let stale = config.loop_settings.stale_timeout_ns;
-    assert!(config.loop_settings.stale_from_stamp, "the built-in default");
+    assert!(
+        config.loop_settings.stale_from_stamp,
+        "the built-in default"
+    );
     let t = 10 * stale;
     // Received just now, but stamped a timeout and a nanosecond ago (a link or a queue that
     // held it): no feed-forward from it, a stale event carrying its age.
@@ -202,7 +205,10 @@ fn feed_forward_never_comes_from_a_command_stamped_longer_ago_than_the_timeout()
         (worst, feedforward, stale)
     };
     let (worst, feedforward, stale) = run(true);
-    assert!(feedforward > 100, "the run had feed-forward outputs: {feedforward}");
+    assert!(
+        feedforward > 100,
+        "the run had feed-forward outputs: {feedforward}"
+    );
     assert!(worst <= stale, "feed-forward from a command {worst} ns old");
     let (worst_by_receipt, _, _) = run(false);
     assert!(
