@@ -153,10 +153,16 @@ impl Pipeline {
     /// [`Pipeline::process`].
     pub fn spawn(&mut self, bin: &str, args: &[&str]) -> usize {
         let path = binary(bin);
+        self.spawn_exe(bin, &path, args)
+    }
+
+    /// [`Pipeline::spawn`] of an executable outside this workspace (e.g. `edm-link`, built in
+    /// its own workspace: its tests pass `env!("CARGO_BIN_EXE_edm-link")`), named `bin`.
+    pub fn spawn_exe(&mut self, bin: &str, path: &Path, args: &[&str]) -> usize {
         let n = self.processes.len();
         let stdout_path = self.log_dir.join(format!("{n}-{bin}.stdout"));
         let stderr_path = self.log_dir.join(format!("{n}-{bin}.stderr"));
-        let mut cmd = Command::new(&path);
+        let mut cmd = Command::new(path);
         cmd.args(args)
             .stdin(Stdio::null())
             .stdout(std::fs::File::create(&stdout_path).unwrap())
