@@ -20,7 +20,7 @@
 //!   defaults (the tunnel mirrors with the config's defaults);
 //! * is woken by new data, not polling: local publishes through the streams' event services,
 //!   the peers' frames through the tunnel's wake-up (the Zenoh carrier is reactive), and a
-//!   discovery tick (`--discovery-ms`, 100 ms) for services and peers that come and go;
+//!   discovery tick (`--discovery-ms`, 1 s) for services that come and go;
 //! * connects to Zenoh peers given on the command line (`--listen`, `--connect`, e.g.
 //!   `tcp/10.0.0.2:7447`) or in a Zenoh config file (`--zenoh-config`), with multicast
 //!   scouting off unless `--multicast-scouting` asks for it.
@@ -31,7 +31,9 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::Parser;
 use edm_bus::Bus;
-use edm_ipc::iceoryx2::node::NodeBuilder;
+use edm_ipc::iceoryx2::node::{Node, NodeBuilder};
+use edm_ipc::iceoryx2::port::event_id::EventId;
+use edm_ipc::iceoryx2::port::notifier::Notifier;
 use edm_ipc::iceoryx2::prelude::ServiceName;
 use edm_ipc::iceoryx2::service::ipc;
 use edm_ipc::{CallbackProgression, StreamSubscriber, shutdown_requested};
@@ -87,9 +89,17 @@ pub struct LinkArgs {
     /// Find peers by UDP multicast scouting (off by default: name the peers).
     #[arg(long)]
     pub multicast_scouting: bool,
-    /// How often the link looks for services and peers that came or went (ms).
-    #[arg(long, default_value_t = 100, value_name = "MS")]
+    /// How often the link looks for services that came or went (ms). A pass lists the whole
+    /// iceoryx2 domain and relays nothing meanwhile (≈ 10–25 ms measured, BENCHMARKS.md §8);
+    /// the pipeline's streams are opened at start and stay bridged, and Zenoh finds peers
+    /// that come back by itself, so a pass is rarely needed.
+    #[arg(long, default_value_t = 1000, value_name = "MS")]
     pub discovery_ms: u64,
+    /// A propagation pass at least this often (ms), besides the data wake-ups: it bounds
+    /// the delay of a wake-up the tunnel loses (seen in the two-domain test: without it,
+    /// about one lockstep step in ten waited for the next pass). 0: wake-ups only.
+    #[arg(long, default_value_t = 10, value_name = "MS")]
+    pub poll_ms: u64,
 }
 
 /// The Zenoh configuration the options describe: the file (or Zenoh's defaults) in peer
@@ -168,6 +178,43 @@ struct Streams {
     wheel_telemetry: StreamSubscriber<WheelTelemetry>,
 }
 
+/// A notifier on each bridged stream's event service, on the tunnel's node (in
+/// [`BRIDGED`] order), for [`renotify`].
+///
+/// Why: the tunnel relays a stream's samples and its notifications on two channels and
+/// moves, on the receiving side, the pending samples of every stream before the pending
+/// notifications. A notification that arrives between those two steps is delivered before
+/// its sample, which the next pass publishes: a consumer that sleeps on the event (the
+/// on-command service, the lockstep simulator) wakes to an empty queue and is not woken for
+/// the sample (measured: about one lockstep step in 60 then waited out the simulator's
+/// 200 ms wheel timeout). So after each pass the link notifies every stream that has new
+/// samples once more, skipping the tunnel's own listeners (iceoryx2's `skip_self_deliver`),
+/// so the extra notification is not relayed back.
+type Renotifiers = Vec<Notifier<ipc::Service>>;
+
+fn renotifiers(node: &Node<ipc::Service>, names: &[String]) -> anyhow::Result<Renotifiers> {
+    names
+        .iter()
+        .map(|name| {
+            let service_name: ServiceName = name
+                .as_str()
+                .try_into()
+                .with_context(|| format!("service name {name}"))?;
+            let service = node
+                .service_builder(&service_name)
+                .event()
+                .open()
+                .map_err(|e| anyhow::anyhow!("{e:?}"))
+                .with_context(|| format!("opening the event service {name}"))?;
+            service
+                .notifier_builder()
+                .create()
+                .map_err(|e| anyhow::anyhow!("{e:?}"))
+                .with_context(|| format!("a notifier on {name}"))
+        })
+        .collect()
+}
+
 macro_rules! each_stream {
     ($self:ident, $s:ident => $body:expr) => {{
         {
@@ -219,11 +266,26 @@ impl Streams {
         })
     }
 
-    /// Consumes the wake-ups and the samples that came in.
-    fn drain(&self) {
+    /// Consumes the wake-ups (right before a propagation pass, which moves what they were
+    /// for: consumed any later, a wake-up for a sample published meanwhile would be lost).
+    fn take_wakeups(&self) {
         each_stream!(self, s => {
             let _ = s.drain_wakeups();
-            let _ = s.take_all(|_| {});
+        });
+    }
+
+    /// After a propagation pass: notifies (see [`Renotifiers`]) each stream that has new
+    /// samples, and drops this side's copies of them.
+    fn renotify(&self, renotifiers: &Renotifiers) {
+        let mut notifiers = renotifiers.iter();
+        each_stream!(self, s => {
+            let notifier = notifiers.next();
+            if s.has_samples().unwrap_or(false) {
+                if let Some(n) = notifier {
+                    let _ = n.__internal_notify(EventId::new(0), true);
+                }
+                let _ = s.take_all(|_| {});
+            }
         });
     }
 }
@@ -295,6 +357,7 @@ pub fn run(args: &LinkArgs) -> anyhow::Result<()> {
     let allowed = names.clone();
     let mut link: ZenohLink = Link::new(node, Tunnel::new(carrier, settings.config()))
         .with_filter(move |name: &ServiceName| allowed.iter().any(|n| n == name.as_str()));
+    let renotify = renotifiers(link.node(), &names)?;
     let wake = link
         .listener()
         .map_err(|e| anyhow::anyhow!("{e}"))
@@ -311,8 +374,16 @@ pub fn run(args: &LinkArgs) -> anyhow::Result<()> {
 
     let mut state = LinkLoop { shell: &mut shell };
     edm_service::announce_start(&mut state, edm_os::now_ns(), 0.0);
-    let result = run_loop(&mut link, &wake, &streams, args.discovery_ms);
+    let result = run_loop(
+        &mut link,
+        &wake,
+        &streams,
+        &renotify,
+        args.discovery_ms,
+        args.poll_ms,
+    );
     // The link (its node, its bridges' ports) goes before the shell releases the domain.
+    drop(renotify);
     drop(link);
     edm_service::shut_down(&mut state, result)?;
     tracing::info!("link stopped");
@@ -323,11 +394,18 @@ fn run_loop(
     link: &mut ZenohLink,
     wake: &edm_ipc::iceoryx2::port::listener::Listener<iceoryx2_link_backend::WakeService>,
     streams: &Streams,
+    renotify: &Renotifiers,
     discovery_ms: u64,
+    poll_ms: u64,
 ) -> anyhow::Result<()> {
     let waitset = LoopWaitSet::new()?;
     let tick = PeriodicTimer::new(discovery_ms.max(1) * 1_000_000).context("discovery tick")?;
     let tick_guard = waitset.attach(&tick)?;
+    let poll = match poll_ms {
+        0 => None,
+        ms => Some(PeriodicTimer::new(ms * 1_000_000).context("propagation tick")?),
+    };
+    let poll_guard = poll.as_ref().map(|p| waitset.attach(p)).transpose()?;
     let _stop = waitset.attach_shutdown()?;
     let _wake_guard = waitset.attach(wake)?;
     let mut guards = Vec::new();
@@ -336,28 +414,42 @@ fn run_loop(
     let mut discovery_failures = Failures::default();
     let mut propagation_failures = Failures::default();
     let mut discover = true;
+    let mut slowest_discovery = Duration::ZERO;
     while !shutdown_requested() {
         if discover {
+            let started = std::time::Instant::now();
             if let Err(e) = link.discover() {
                 discovery_failures.record("discovery", &e);
+            }
+            let took = started.elapsed();
+            slowest_discovery = slowest_discovery.max(took);
+            if took > Duration::from_millis(5) {
+                tracing::debug!("a discovery pass took {took:?}");
             }
             discover = false;
         }
         if let Err(e) = link.propagate() {
             propagation_failures.record("propagation", &e);
         }
+        streams.renotify(renotify);
         waitset.wait_timeout(
             |id| {
                 if id.has_event_from(&tick_guard) {
                     let _ = tick.read();
                     discover = true;
                 }
+                if let (Some(g), Some(p)) = (&poll_guard, &poll)
+                    && id.has_event_from(g)
+                {
+                    let _ = p.read();
+                }
                 CallbackProgression::Continue
             },
             Duration::from_secs(1),
         )?;
         let _ = wake.try_wait(|_| {});
-        streams.drain();
+        streams.take_wakeups();
     }
+    tracing::info!("slowest discovery pass {slowest_discovery:?}");
     Ok(())
 }
