@@ -18,9 +18,12 @@
 //! * opens every stream with the documented QoS before the tunnel sees it, so a stream that
 //!   exists only on the far side is mirrored here with the pipeline's numbers, not iceoryx2's
 //!   defaults (the tunnel mirrors with the config's defaults);
-//! * is woken by new data, not polling: local publishes through the streams' event services,
-//!   the peers' frames through the tunnel's wake-up (the Zenoh carrier is reactive), and a
-//!   discovery tick (`--discovery-ms`, 1 s) for services that come and go;
+//! * is woken by new data: local publishes through the streams' event services, the
+//!   peers' frames through the tunnel's wake-up (the Zenoh carrier is reactive); a
+//!   propagation pass at least every `--poll-ms` (10 ms) bounds the wake-ups the tunnel
+//!   loses (measured, BENCHMARKS.md §8), and a discovery tick (`--discovery-ms`, 1 s) finds
+//!   services that come and go;
+//! * notifies a stream again after publishing its relayed samples (see [`Renotifiers`]);
 //! * connects to Zenoh peers given on the command line (`--listen`, `--connect`, e.g.
 //!   `tcp/10.0.0.2:7447`) or in a Zenoh config file (`--zenoh-config`), with multicast
 //!   scouting off unless `--multicast-scouting` asks for it.
