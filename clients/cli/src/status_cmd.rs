@@ -109,10 +109,12 @@ fn status(args: &StatusArgs, settings: &IpcSettings) -> anyhow::Result<ExitCode>
             None
         };
         let nodes = list_nodes(settings)?;
+        let through_link = through_link(&node, &args.pipeline.prefix)?;
         let observation = Observation {
             health,
             health_age_ns: health.map_or(0, |h| now_ns().saturating_sub(h.stamp_ns)),
             info_answered: info.is_some(),
+            through_link,
             saturation: saturation.clone(),
             dead_nodes: nodes
                 .iter()
@@ -142,6 +144,19 @@ fn status(args: &StatusArgs, settings: &IpcSettings) -> anyhow::Result<ExitCode>
         }
         std::thread::sleep(WAIT_PAUSE);
     }
+}
+
+/// The role of `edm-link` (services/link, its own workspace), held in a domain bridged to
+/// other hosts.
+const LINK_ROLE: &str = "edm-link";
+
+/// Whether the disturbance service is seen through a link: an `edm-link` of this pipeline
+/// runs in this domain and no disturbance service does.
+fn through_link(node: &IpcNode, prefix: &str) -> anyhow::Result<bool> {
+    let alive = |role| -> anyhow::Result<bool> {
+        Ok(edm_service::instance::holder(node, prefix, role)?.is_some_and(|h| h.is_alive()))
+    };
+    Ok(alive(LINK_ROLE)? && !alive("edm-disturbance")?)
 }
 
 /// Who holds each role of the pipeline.
@@ -176,6 +191,7 @@ fn print(
                 })).collect::<Vec<_>>(),
                 "nodes": nodes.iter().map(|n| json!({"name": n.name, "pid": n.pid, "alive": n.is_alive(), "executable": n.executable})).collect::<Vec<_>>(),
                 "services": services,
+                "through_link": o.through_link,
                 "health": o.health.as_ref().map(render::health_json),
                 "model": info.map(|i| json!({
                     "name": edm_msgs::decode_text(&i.model_name),
@@ -221,6 +237,10 @@ fn print(
                     i.joint_names().join(", "),
                     i.wheel_count,
                     i.period_ns
+                ),
+                None if o.through_link => println!(
+                    "disturbance service: on another host, seen through edm-link: its health \
+                     crosses, its model information (request-response) does not"
                 ),
                 None => println!("disturbance service: not answering"),
             }

@@ -19,6 +19,10 @@ pub(crate) struct Observation {
     pub health_age_ns: u64,
     /// Whether the model-information RPC answered.
     pub info_answered: bool,
+    /// The service runs on another host and is seen through this domain's `edm-link`: its
+    /// streams (health) cross, its model information (request-response) cannot, so a
+    /// missing answer is expected, not a fault (docs/DEPLOYMENT.md).
+    pub through_link: bool,
     /// The latest saturation warning per wheel and limit kind (cleared ones included).
     pub saturation: Vec<SaturationWarning>,
     /// Dead iceoryx2 nodes of the domain (`name pid N`), not yet cleaned up.
@@ -81,7 +85,7 @@ pub(crate) fn judge(o: &Observation, t: &Thresholds) -> Verdict {
         )),
         Some(_) => {}
     }
-    if !o.info_answered {
+    if !o.info_answered && !o.through_link {
         missing.push("the model-information request was not answered".to_owned());
     }
     if !missing.is_empty() {
@@ -209,6 +213,24 @@ mod tests {
             ..healthy()
         };
         assert_eq!(judge(&dead, &T).exit_code(), EXIT_DEGRADED);
+
+        // Through a link the model information cannot answer (request-response does not
+        // cross): health alone decides; without health it is still not answering.
+        let unanswered = Observation {
+            info_answered: false,
+            ..healthy()
+        };
+        assert_eq!(judge(&unanswered, &T).exit_code(), EXIT_NOT_ANSWERING);
+        let through_link = Observation {
+            through_link: true,
+            ..unanswered
+        };
+        assert_eq!(judge(&through_link, &T), Verdict::Healthy);
+        let silent_link = Observation {
+            through_link: true,
+            ..Observation::default()
+        };
+        assert_eq!(judge(&silent_link, &T).exit_code(), EXIT_NOT_ANSWERING);
     }
 
     #[test]
