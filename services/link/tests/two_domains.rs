@@ -377,6 +377,38 @@ fn the_pipeline_flies_across_two_domains_and_survives_a_killed_link() {
                 + &logs(&mut b, &[(sim, "edm-sim"), (link_b, "link B")])
         );
         assert!(rig.reports_seen > 0, "no disturbance report crossed to B");
+        // edm status in domain B sees the service through the link: health, no model info.
+        let status = b.spawn(
+            "edm",
+            &[
+                "status",
+                "--prefix",
+                &prefix,
+                "--format",
+                "json",
+                "--timeout",
+                "1",
+            ],
+        );
+        let code = b.process(status).wait(GUARD);
+        let out = b.process(status).stdout();
+        let json: serde_json::Value =
+            serde_json::from_str(&out).unwrap_or_else(|e| panic!("edm status JSON: {e}\n{out}"));
+        println!(
+            "edm status in B: exit {code:?}, verdict {}, through_link {}, reasons {}",
+            json["verdict"], json["through_link"], json["reasons"]
+        );
+        assert_eq!(json["through_link"], true, "{out}");
+        assert!(json["health"].is_object(), "health crosses the link: {out}");
+        assert!(json["model"].is_null(), "model info does not cross: {out}");
+        assert_ne!(json["verdict"], "not_answering", "{out}");
+        // The commands paused while edm status ran: fresh ones again (the service resumes),
+        // so that what follows the kill is the dead link's doing.
+        for _ in 0..200 {
+            rig.hold(&TO);
+        }
+        rig.poll();
+        side_a.poll();
         // Not asserted (a scheduling question on a loaded machine, not the link's
         // semantics): a round trip longer than the stale timeout makes the service stale.
         println!(
@@ -387,6 +419,7 @@ fn the_pipeline_flies_across_two_domains_and_survives_a_killed_link() {
         let stale_before = healthy.stale_events;
         let stale_events_before = side_a.stale_events;
         let safe_before = side_a.safe_zero_wheel_commands;
+        let resumed_before = side_a.resumed_events;
         let lost_before = rig.lost_wheel_events;
 
         // 2. SIGKILL link B mid-run; the commander keeps commanding (holding the pose).
@@ -428,7 +461,7 @@ fn the_pipeline_flies_across_two_domains_and_survives_a_killed_link() {
         let resumed = wait_until(Duration::from_secs(60), || {
             rig.hold(&TO);
             side_a.poll();
-            rig.last_feedforward_sequence > resumed_from && side_a.resumed_events > 0
+            rig.last_feedforward_sequence > resumed_from && side_a.resumed_events > resumed_before
         });
         assert!(
             resumed,
@@ -437,9 +470,9 @@ fn the_pipeline_flies_across_two_domains_and_survives_a_killed_link() {
                 + &logs(&mut b, &[(sim, "edm-sim"), (link_b2, "link B (restarted)")])
         );
         println!(
-            "link B restarted: loop resumed after {} commands (commands_resumed events in A: {})",
+            "link B restarted: loop resumed after {} commands (new commands_resumed events in A: {})",
             rig.sequence - resumed_from,
-            side_a.resumed_events
+            side_a.resumed_events - resumed_before
         );
         // Closed-loop again: back to the start pose across the new link.
         let max_before = rig.max_attitude;
