@@ -43,7 +43,7 @@ fn a_timer_closed_behind_the_loop_is_replaced_and_the_loop_goes_on() {
     let bus = Bus::new(&node, &prefix).unwrap();
     let health: StreamSubscriber<Health> = bus.subscriber().unwrap();
     let mut last: Option<Health> = None;
-    let mut latest = |last: &mut Option<Health>| {
+    let latest = |last: &mut Option<Health>| {
         *last = health.take_latest().unwrap().or(*last);
         *last
     };
