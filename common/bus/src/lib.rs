@@ -297,9 +297,8 @@ pub enum QueryError {
 pub fn query_model_info(bus: &Bus<'_>, timeout: Duration) -> Result<ModelInfoResponse, QueryError> {
     let topic = bus.topics().name(Topic::ModelInfo);
     let start = std::time::Instant::now();
+    let client = bus.open(Bus::model_info_client)?;
     loop {
-        // A new client per attempt: one whose server went away keeps seeing it gone.
-        let client = bus.open(Bus::model_info_client)?;
         while client.server_count() == 0 {
             if start.elapsed() >= timeout {
                 return Err(QueryError::NoServer { topic, timeout });
