@@ -294,3 +294,55 @@ fn impossible_requests_are_typed_errors() {
         other => panic!("{:?}", other.map(|r| r.1)),
     }
 }
+
+/// The 7-DOF arm (Ker(Z2) of dimension 4, a 3-D goal): the kernel flow along the straight
+/// end-effector line is the first initial control and Newton only polishes it. Checked
+/// independently of the planner: the end point by forward kinematics (free floating: the
+/// spacecraft moved by ∫Z1 q̇ dt), the disturbance by a position-only rule and from the
+/// returned rates.
+#[test]
+fn the_kernel_flow_solves_a_7_dof_goal_held_and_free_floating() {
+    use edm_plan::steer::{AttemptOutcome, InitialGuess};
+    let m = edm_model::builtin::resolve("arm7_large_spacecraft")
+        .unwrap()
+        .model;
+    let q0 = [0.0, 0.6, 0.0, -1.0, 0.0, 0.9, 0.0];
+    let pose = SpacecraftPose::default();
+    let names: Vec<String> = m.joint_names().map(str::to_owned).collect();
+    for mode in [BaseMode::Held, BaseMode::FreeFloating] {
+        let task = EeTask {
+            frame: m.end_effector(),
+            pose,
+            dims: 3,
+            mode,
+        };
+        let goal = ee_n(&m, &q0, &pose) + Vector3::new(0.0, 0.0, 0.15);
+        let (mut path, report) = ee_goal_path(&m, &q0, task, goal).unwrap();
+        assert_eq!(report.segments, 1);
+        let first = &report.attempts[0];
+        assert_eq!(
+            first.guess,
+            InitialGuess::KernelFlow,
+            "{:?}",
+            report.attempts
+        );
+        assert_eq!(first.outcome, AttemptOutcome::Accepted);
+        assert!(first.iterations <= 3, "{first:?}");
+        let traj = time_parameterize(&mut path, timing(), names.clone()).unwrap();
+        let chord = chord_disturbance(&m, &traj);
+        let (rate, shift) = rate_integrals(&m, &traj);
+        let pose_end = match mode {
+            BaseMode::Held => pose,
+            BaseMode::FreeFloating => SpacecraftPose {
+                position_n: pose.position_n + pose.attitude * shift,
+                attitude: pose.attitude,
+            },
+        };
+        let err = (ee_n(&m, traj.q.last().unwrap(), &pose_end) - goal).norm();
+        println!("{mode:?}: chord {chord:.1e} rad, rates {rate:.1e} rad, EE error {err:.1e} m");
+        assert!(chord <= 1e-6, "{chord}");
+        assert!(rate <= 1e-12, "{rate}");
+        // Free floating, the end point depends on the quadrature of ∫Z1 q̇ dt (1 ms samples).
+        assert!(err <= 1e-6, "{err}");
+    }
+}

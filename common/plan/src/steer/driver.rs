@@ -6,6 +6,7 @@ use nalgebra::{DVector, Vector3};
 
 use super::chain::chain_path;
 use super::checks::{dopri_endpoint, within_limits};
+use super::flow::{Reference, kernel_flow_control};
 use super::guesses::ordered_guesses;
 use super::newton::{Band, continuation, newton};
 use super::options::{Attempt, AttemptOutcome, EeGoalReport, EeSteerOptions, InitialGuess};
@@ -125,23 +126,51 @@ pub(super) fn solve_direct<'m>(
     if start_err <= opts.accept_m {
         return Err(PlanError::AlreadyAtGoal { error_m: start_err });
     }
-    let mut field = HorizontalField::new(model);
-    let guesses = ordered_guesses(model, &mut t, &mut field, from, &goal_n, opts)?;
+    // First, where the arm has null directions to spare, the kernel flow along the straight
+    // end-effector line (Newton only polishes it); the other initial controls, whose goal
+    // locus tracing costs more, are built only if it is not accepted.
     let p = shoulder_n(model, &task);
+    let pivot = DVector::from_iterator(dims, (0..dims).map(|i| p[i]));
+    let mut guesses = Vec::new();
+    let reference = Reference {
+        x0: x0v.clone(),
+        goal: goal.clone(),
+    };
+    if let Some(c) = kernel_flow_control(&mut t, from, &reference, opts.basis)? {
+        guesses.push((InitialGuess::KernelFlow, c));
+    }
     let mut problem = Problem {
         model,
-        field,
+        field: HorizontalField::new(model),
         task: t,
         band: Band::new(model, opts.limit_margin),
         from,
         x0: x0v,
         goal,
-        pivot: DVector::from_iterator(dims, (0..dims).map(|i| p[i])),
+        pivot,
         opts,
     };
     let mut attempts = Vec::new();
     let mut best = f64::INFINITY;
-    for (guess, c0) in guesses {
+    let mut others_added = false;
+    let mut next = 0;
+    loop {
+        if next == guesses.len() && !others_added {
+            others_added = true;
+            let more = ordered_guesses(
+                model,
+                &mut problem.task,
+                &mut problem.field,
+                from,
+                &goal_n,
+                opts,
+            )?;
+            guesses.extend(more);
+        }
+        let Some((guess, c0)) = guesses.get(next).cloned() else {
+            break;
+        };
+        next += 1;
         let (attempt, candidate) = problem.attempt(guess, c0)?;
         if attempt.ee_error_m.is_finite() {
             best = best.min(attempt.ee_error_m);

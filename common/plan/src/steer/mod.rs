@@ -69,6 +69,7 @@
 mod chain;
 mod checks;
 mod driver;
+mod flow;
 mod guesses;
 mod newton;
 mod options;

@@ -66,6 +66,10 @@ impl Default for EeSteerOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum InitialGuess {
+    /// The Legendre fit of the kernel flow `q' = N (A N)⁺ (x_g − x₀)` along the straight
+    /// end-effector line (with feedback towards it), for arms with more null directions of
+    /// `Z2` than task axes ([`super::flow`]).
+    KernelFlow,
     /// `N (A N)⁺ (x_g − x₀)` at the start.
     KernelDirection,
     /// `A⁺ (x_g − x₀)` at the start.
