@@ -64,6 +64,9 @@ impl Reference {
     }
 }
 
+/// An accepted node of the flow: `(s, q)` (q in rad).
+type Node = (f64, DVector<f64>);
+
 /// The kernel flow's rate `q'` at `(s, q)`: `None` where `A N` has collapsed (its smallest
 /// singular value below 1e-3 of [`SIGMA_DAMP`]).
 fn rate(
@@ -137,7 +140,7 @@ fn integrate(
     task: &mut Task<'_>,
     q0: &[f64],
     reference: &Reference,
-) -> Result<Option<Vec<(f64, DVector<f64>)>>, PlanError> {
+) -> Result<Option<Vec<Node>>, PlanError> {
     let mut nodes = vec![(0.0, DVector::from_column_slice(q0))];
     let mut s = 0.0;
     let mut h: f64 = 0.02;
@@ -186,7 +189,7 @@ fn integrate(
 /// below `s` (the nodes are spaced so that such a step meets [`STEP_TOL`]).
 fn position_at(
     task: &mut Task<'_>,
-    nodes: &[(f64, DVector<f64>)],
+    nodes: &[Node],
     s: f64,
     reference: &Reference,
 ) -> Result<Option<DVector<f64>>, PlanError> {
