@@ -3,8 +3,9 @@
 //! For an arm with more null directions of `Z2` than task axes (a 7-DOF arm: `Ker(Z2)` has
 //! 4 dimensions, a 3-D position goal 3), `A N` (task Jacobian × null basis, `dims × k`) is
 //! rank deficient only on a set of codimension `k − dims + 1 ≥ 2` of joint space, which a
-//! generic one-dimensional path misses; the straight end-effector line can then be followed
-//! inside `Ker(Z2)` almost everywhere. The flow, over `s ∈ [0, 1]`,
+//! generic one-dimensional path misses, so the straight end-effector line can often be
+//! followed inside `Ker(Z2)` (not always: the flow below is not a generic path, see the
+//! measurements). The flow, over `s ∈ [0, 1]`,
 //!
 //! `q' = N (A N)⁺_λ [ (x_g − x₀) + k_fb (x₀ + s (x_g − x₀) − x(q)) ]`
 //!
@@ -19,8 +20,9 @@
 //! control (the other initial controls are tried).
 //!
 //! Measured on `arm7_large_spacecraft` (docs/EXPERIMENTS.md §5b): where the flow reaches the
-//! goal, one Newton iteration polishes it (40–180 ms a plan instead of 200–600 ms). Where it
-//! stalls (`A N` collapsing, σ_min ≈ 1e-3, with `A` itself regular), neither a
+//! goal, one Newton iteration polishes it (median plan 128 ms instead of 314 ms); it solved
+//! no goal the other initial controls did not. Where it stalls (`A N` collapsing,
+//! σ_min ≈ 1e-3, with `A` itself regular), neither a
 //! manipulability gradient nor an attraction towards IK solutions in the null space of
 //! `A N`, nor bent references, nor Newton from the stalled flow's control, reached the goal;
 //! those variants were dropped.
