@@ -32,7 +32,7 @@
 //!    error + limit violation.
 //! 3. Initial controls, tried in turn until one is accepted:
 //!    - for arms with more null directions of `Z2` than task axes (a 7-DOF arm and a 3-D
-//!      goal), first the kernel flow ([`flow`]): resolved rates inside `Ker(Z2)` along the
+//!      goal), first the kernel flow (`steer/flow.rs`): resolved rates inside `Ker(Z2)` along the
 //!      straight end-effector line, fitted to a polynomial control — Newton only polishes
 //!      it; the guesses below are built only if it is not accepted;
 //!    - constants `q* − q₀` towards the points `q*` of the goal locus ([`crate::locus`],
