@@ -136,8 +136,12 @@ pub(super) fn solve_direct<'m>(
         x0: x0v.clone(),
         goal: goal.clone(),
     };
-    if let Some(c) = kernel_flow_control(&mut t, from, &reference, opts.basis)? {
-        guesses.push((InitialGuess::KernelFlow, c));
+    // A kernel failure on the way ends the flow like a collapsed `A N`: the other initial
+    // controls are still tried (as a failed Newton attempt does).
+    match kernel_flow_control(&mut t, from, &reference, opts.basis) {
+        Ok(Some(c)) => guesses.push((InitialGuess::KernelFlow, c)),
+        Ok(None) | Err(PlanError::Kernel(_)) | Err(PlanError::IntegrationFailed { .. }) => {}
+        Err(e) => return Err(e),
     }
     let mut problem = Problem {
         model,
