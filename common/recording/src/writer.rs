@@ -16,6 +16,9 @@ use crate::schema::{recording_schema, schema_name};
 /// The MCAP profile of a recording (none of the well-known ones applies).
 pub const PROFILE: &str = "edm";
 
+/// The zstd level of the chunks (zstd's default is 3).
+pub const COMPRESSION_LEVEL: u32 = 3;
+
 #[derive(Debug)]
 struct Channel {
     id: u16,
@@ -68,6 +71,11 @@ impl RecordingWriter {
         })?;
         let mut writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(COMPRESSION_LEVEL)
+            // Compression in the writing thread itself: the mcap crate's default starts one
+            // zstd worker per CPU at the caller's creation-time priority, which would compete
+            // with a real-time loop on a small machine whatever class the writer runs at.
+            .compression_threads(0)
             .profile(PROFILE)
             .library(concat!("edm-recording ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))

@@ -34,6 +34,11 @@ pub struct RecordArgs {
     /// No progress line, even on a terminal.
     #[arg(long)]
     pub quiet: bool,
+    /// Bound of the spool between receipt and the writer (MiB of payload in flight): when
+    /// the writer falls behind, latest-value samples give way at half of it, queued ones
+    /// (joint commands, warnings, events) only at the bound, and are then counted as lost.
+    #[arg(long, default_value_t = crate::spool::DEFAULT_MAX_MIB)]
+    pub spool_mib: usize,
 }
 
 /// The stream topics, by name (`joint_command`, …).
@@ -78,6 +83,11 @@ impl RecordArgs {
         if self.count == Some(0) {
             anyhow::bail!("--count 0: must be at least 1");
         }
+        anyhow::ensure!(
+            (1..=1 << 20).contains(&self.spool_mib),
+            "--spool-mib {}: must be in 1..=1048576",
+            self.spool_mib
+        );
         Ok(RecordOptions {
             path: self.out.clone(),
             prefix: self.pipeline.prefix.clone(),
@@ -88,6 +98,10 @@ impl RecordArgs {
             config: self.config.clone(),
             progress: !self.quiet,
             command_line: std::env::args().collect::<Vec<_>>().join(" "),
+            spool: crate::spool::SpoolLimits {
+                max_bytes: self.spool_mib << 20,
+                ..crate::spool::SpoolLimits::default()
+            },
         })
     }
 }
@@ -121,17 +135,41 @@ pub fn print_summary(options: &RecordOptions, s: &RecordSummary) {
             0.0
         }
     );
+    eprintln!(
+        "  spool: peak {:.1} MB in flight (bound {} MiB, latest values give way at half), \
+         {} slots grown, drained in {:.2} s; writer thread {}",
+        s.spool.peak_bytes as f64 / 1e6,
+        options.spool.max_bytes >> 20,
+        s.spool.grown_slots,
+        s.drain_seconds,
+        s.writer_class.map_or("not started", |c| c.name())
+    );
     for (topic, c) in &s.counts {
         let gaps = c
             .gaps
             .map(|g| format!(", {} missed by sequence", g.missed))
             .unwrap_or_default();
+        let dropped = if is_queued(*topic) && c.dropped > 0 {
+            format!("{} LOST (spool at its bound)", c.dropped)
+        } else {
+            format!("{} dropped (writer behind)", c.dropped)
+        };
         eprintln!(
-            "  {:<20} {:>9} received, {} dropped (writer behind){gaps}",
+            "  {:<20} {:>9} received, {dropped}{gaps}",
             topic.suffix(),
             c.received,
-            c.dropped
         );
+    }
+}
+
+/// A queued topic (every sample must be recorded).
+fn is_queued(topic: Topic) -> bool {
+    use crate::receive::Recorded;
+    match topic {
+        Topic::JointCommand => edm_msgs::JointCommand::QUEUED,
+        Topic::SaturationWarning => edm_msgs::SaturationWarning::QUEUED,
+        Topic::Event => edm_msgs::Event::QUEUED,
+        _ => false,
     }
 }
 

@@ -1,5 +1,6 @@
-//! The receiving side: one subscriber per recorded topic, each sample copied out with its
-//! receipt time and handed on (never written here: file I/O is the writer thread's).
+//! The receiving side: one subscriber per recorded topic, each sample's bytes copied into
+//! the spool with its receipt time (never encoded or written here: that is the writer
+//! thread's, at `SCHED_IDLE`).
 
 use std::cell::Cell;
 
@@ -12,20 +13,7 @@ use edm_msgs::{
 use edm_recording::codec::bytes_of;
 use edm_recording::gaps::GapCounter;
 
-/// One received sample on its way to the writer.
-#[derive(Debug)]
-pub struct Sample {
-    pub topic: Topic,
-    /// A queued topic (every sample must be recorded): when the writer falls behind, the
-    /// latest-value topics give way to these (see `runner::QUEUE_CAPACITY`).
-    pub queued: bool,
-    /// Wall clock at receipt (ns since the Unix epoch).
-    pub log_time_ns: u64,
-    /// The message's own stamp mapped to the wall clock (ns since the Unix epoch).
-    pub publish_time_ns: u64,
-    /// The payload's bytes.
-    pub payload: Box<[u8]>,
-}
+use crate::spool::{Offer, SpoolSender};
 
 /// A payload the recorder knows: its stamp and, where it has one, its sequence number.
 pub trait Recorded: Message {
@@ -103,7 +91,8 @@ impl Recorded for WheelTelemetry {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TopicCounts {
     pub received: u64,
-    /// Samples the writer queue had no room for (the writer fell behind).
+    /// Samples the spool had no room for (the writer fell behind): latest-value samples
+    /// beyond half the spool, queued ones (a loss) at its bound.
     pub dropped: u64,
     /// From the samples' sequence numbers, where they carry one.
     pub gaps: Option<GapCounter>,
@@ -130,12 +119,8 @@ impl<T: Recorded> Port<T> {
         T::TOPIC
     }
 
-    /// Takes every queued sample; `send` hands one on and says whether there was room.
-    fn take(
-        &self,
-        clock: &Clock,
-        send: &mut impl FnMut(Sample) -> bool,
-    ) -> Result<usize, StreamReceiveError> {
+    /// Takes every queued sample into the spool.
+    fn take(&self, clock: &Clock, spool: &mut SpoolSender) -> Result<usize, StreamReceiveError> {
         let mut counts = self.counts.get();
         let taken = self.subscriber.take_all(|m| {
             let log_time_ns = clock.wall_now();
@@ -143,15 +128,27 @@ impl<T: Recorded> Port<T> {
             if let Some(n) = m.sequence() {
                 counts.gaps.get_or_insert_with(GapCounter::default).note(n);
             }
-            let sample = Sample {
-                topic: T::TOPIC,
-                queued: T::QUEUED,
+            let offer = spool.offer(
+                T::TOPIC,
+                T::QUEUED,
                 log_time_ns,
-                publish_time_ns: clock.wall_of(m.stamp_ns()),
-                payload: bytes_of(m).into(),
-            };
-            if !send(sample) {
-                counts.dropped += 1;
+                clock.wall_of(m.stamp_ns()),
+                bytes_of(m),
+            );
+            match offer {
+                Offer::Spooled => {}
+                Offer::DroppedLatest => counts.dropped += 1,
+                Offer::DroppedAtBound => {
+                    if counts.dropped == 0 {
+                        tracing::warn!(
+                            "{}: the spool is at its bound ({} MiB in flight): queued samples \
+                             are being lost (counted in the summary)",
+                            T::TOPIC.suffix(),
+                            spool.limits().max_bytes >> 20
+                        );
+                    }
+                    counts.dropped += 1;
+                }
             }
         });
         self.counts.set(counts);
@@ -270,9 +267,9 @@ impl Ports {
     pub fn take_all(
         &self,
         clock: &Clock,
-        send: &mut impl FnMut(Sample) -> bool,
+        spool: &mut SpoolSender,
     ) -> Result<usize, StreamReceiveError> {
-        self.take_from(|_| true, clock, send)
+        self.take_from(|_| true, clock, spool)
     }
 
     /// Takes everything queued on the topics `which` selects (those whose wake-up fired:
@@ -282,11 +279,11 @@ impl Ports {
         &self,
         which: impl Fn(Topic) -> bool,
         clock: &Clock,
-        send: &mut impl FnMut(Sample) -> bool,
+        spool: &mut SpoolSender,
     ) -> Result<usize, StreamReceiveError> {
         let mut n = 0;
         each_port!(self, |p| if which(topic_of(p)) {
-            n += p.take(clock, send)?
+            n += p.take(clock, spool)?
         });
         Ok(n)
     }

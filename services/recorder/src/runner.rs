@@ -1,33 +1,28 @@
 //! The recorder's loop: joins the pipeline through the service shell, wakes on the topics'
 //! event services (and a 100 ms tick for `--duration`, progress and Ctrl-C), takes every
-//! sample and hands it to the writer thread over a bounded `crossbeam` channel, so file I/O
-//! never delays receipt. A full channel drops the sample and counts it (never blocks); a
-//! latest-value sample is dropped already when the channel is half full, so the queued
-//! topics keep the other half.
+//! sample's bytes into the spool ([`crate::spool`]: preallocated slots over a bounded
+//! `crossbeam` channel), and never blocks. The writer thread runs at `SCHED_IDLE` (nice 19
+//! where that is refused): JSON encoding, zstd and file I/O use only CPU time the pipeline's
+//! processes do not want, so a recorded pipeline is not slowed by them. Latest-value samples
+//! give way at half the spool's bound, queued ones only at the bound (counted, reported).
+//! On SIGINT / SIGTERM, `--duration` or `--count` the receiving stops, the spool drains
+//! (progress on a terminal) and the file is finished.
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use crossbeam::channel::{Receiver, Sender, TrySendError, bounded};
 use edm_ipc::{IpcSettings, StreamReceiveError, shutdown_requested};
 use edm_msgs::{ModelInfoRequest, Occurrence, Topic};
-use edm_os::{PeriodicTimer, TimerError, now_ns};
+use edm_os::{Background, PeriodicTimer, TimerError, now_ns};
 use edm_recording::metadata::{ConfigSource, ModelSource, RecordingMetadata, SourceError};
 use edm_recording::{RecordingError, RecordingWriter, WriteSummary};
 use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 
-use crate::receive::{Clock, Ports, Sample, TopicCounts};
+use crate::receive::{Clock, Ports, TopicCounts};
+use crate::spool::{SpoolGauge, SpoolLimits, SpoolReceiver, SpoolSender, SpoolStats, spool};
 
-/// Samples the writer queue holds (≈ 1 s of every topic at 1 kHz; at most ≈ 80 MB of
-/// reports).
-pub const QUEUE_CAPACITY: usize = 8192;
-/// Latest-value samples are queued only while the writer queue holds fewer than this: when
-/// the writer falls behind (encoding ≈ 10 000 reports/s is more than it can do on a small
-/// machine) they are dropped and counted, and the rest of the queue stays free for the
-/// queued topics, which must not lose a sample. One queue keeps the file in receipt order.
-pub const LATEST_VALUE_LIMIT: usize = QUEUE_CAPACITY / 2;
 /// The loop's tick: `--duration`, progress, and the model-info query are checked this often.
 const TICK_NS: u64 = 100_000_000;
 
@@ -72,6 +67,8 @@ pub struct RecordOptions {
     pub progress: bool,
     /// The command line, for the metadata.
     pub command_line: String,
+    /// The spool's bounds.
+    pub spool: SpoolLimits,
 }
 
 /// What a recording run did.
@@ -79,7 +76,14 @@ pub struct RecordOptions {
 pub struct RecordSummary {
     pub counts: Vec<(Topic, TopicCounts)>,
     pub written: WriteSummary,
+    /// From the start of receipt to its end (s).
     pub seconds: f64,
+    /// From the end of receipt until the spool was written (s).
+    pub drain_seconds: f64,
+    /// How full the spool was, at the end of receipt.
+    pub spool: SpoolStats,
+    /// The writer thread's scheduling class (`None`: the thread did not start).
+    pub writer_class: Option<Background>,
 }
 
 impl RecordSummary {
@@ -159,25 +163,65 @@ fn model_info(shell: &Shell) -> Option<String> {
     String::from_utf8(out).ok()
 }
 
+/// What the writer thread returns: its scheduling class and the finished file's summary.
+type WriterResult = (Background, Result<WriteSummary, RecordingError>);
+
 fn spawn_writer(
     mut writer: RecordingWriter,
-    rx: Receiver<Sample>,
-) -> Result<JoinHandle<Result<WriteSummary, RecordingError>>, RecordError> {
+    rx: SpoolReceiver,
+) -> Result<JoinHandle<WriterResult>, RecordError> {
     std::thread::Builder::new()
         .name("edm-record-writer".into())
         .spawn(move || {
-            // Below the receiving thread: encoding and compression must not delay receipt.
-            // SAFETY: setpriority on the calling thread (who = 0) has no memory effects;
-            // failure only leaves the default niceness.
-            unsafe {
-                libc::setpriority(libc::PRIO_PROCESS, 0, 10);
+            // The lowest class before any work: encoding and compression (zstd runs in this
+            // thread: no worker threads) must never take CPU time the pipeline wants.
+            let class = edm_os::enter_background();
+            if class != Background::Idle {
+                tracing::warn!("the writer thread could not enter SCHED_IDLE: {class:?}");
             }
-            for s in rx {
-                writer.write(s.topic, s.log_time_ns, s.publish_time_ns, &s.payload)?;
-            }
-            writer.finish()
+            let r = rx
+                .drain(|s| writer.write(s.topic, s.log_time_ns, s.publish_time_ns, s.payload()))
+                .and_then(|()| writer.finish());
+            (class, r)
         })
         .map_err(RecordError::Thread)
+}
+
+/// Waits for the writer to drain the spool, with a progress line on a terminal.
+fn wait_for_drain(
+    handle: JoinHandle<WriterResult>,
+    gauge: &SpoolGauge,
+    progress: bool,
+) -> Result<WriterResult, RecordError> {
+    let written_at_start = gauge.written();
+    let mut last = now_ns();
+    let mut printed = false;
+    while !handle.is_finished() {
+        std::thread::sleep(Duration::from_millis(20));
+        let now = now_ns();
+        if progress && now.saturating_sub(last) >= 250_000_000 {
+            eprint!(
+                "\r  draining the spool: {:.1} MB left, {} samples written since the stop   ",
+                gauge.in_flight_bytes() as f64 / 1e6,
+                gauge.written() - written_at_start
+            );
+            let _ = std::io::stderr().flush();
+            last = now;
+            printed = true;
+        }
+    }
+    if printed {
+        eprintln!();
+    }
+    handle.join().map_err(|_| RecordError::WriterPanicked)
+}
+
+/// The payload size of each recorded topic (bytes).
+fn payload_sizes(topics: &[Topic]) -> Vec<(Topic, usize)> {
+    topics
+        .iter()
+        .filter_map(|t| edm_recording::codec::describe_topic(*t).map(|d| (*t, d.size)))
+        .collect()
 }
 
 /// Records until SIGINT/SIGTERM, `--duration` or `--count`; the file is finished (summary,
@@ -194,7 +238,7 @@ pub fn record(
         tracing::info!("service model info {info}; recording model {}", m.spec);
     }
     let writer = RecordingWriter::create(&options.path, &options.topics, &meta)?;
-    let (tx, rx) = bounded::<Sample>(QUEUE_CAPACITY);
+    let (mut tx, rx, gauge) = spool(&payload_sizes(&options.topics), options.spool);
     let handle = spawn_writer(writer, rx)?;
     // The subscribers last, right before the loop takes from them: from the moment a
     // publisher sees them, samples queue (and a latest-value queue overflows within a few
@@ -204,24 +248,33 @@ pub fn record(
     let start = now_ns();
     let mut state = Recorder { shell: &mut shell };
     edm_service::announce_start(&mut state, start, 0.0);
-    let result = receive_loop(&ports, &clock, tx, options, start);
+    let result = receive_loop(&ports, &clock, &mut tx, options, start);
+    let spool_stats = tx.stats();
+    // The writer drains what is spooled, then finishes the file.
+    drop(tx);
     let end = edm_service::shut_down(&mut state, result.map(|_| ()));
-    let written = handle.join().map_err(|_| RecordError::WriterPanicked)?;
-    if options.progress && std::io::stderr().is_terminal() {
+    let progress = options.progress && std::io::stderr().is_terminal();
+    if progress {
         eprintln!();
     }
+    let stopped = now_ns();
+    let (class, written) = wait_for_drain(handle, &gauge, progress)?;
+    let drain_seconds = now_ns().saturating_sub(stopped) as f64 * 1e-9;
     let end = end?;
     Ok(RecordSummary {
         counts: ports.counts(),
         written: written?,
         seconds: end.saturating_sub(start) as f64 * 1e-9,
+        drain_seconds,
+        spool: spool_stats,
+        writer_class: Some(class),
     })
 }
 
 fn receive_loop(
     ports: &Ports,
     clock: &Clock,
-    tx: Sender<Sample>,
+    spool: &mut SpoolSender,
     options: &RecordOptions,
     start: u64,
 ) -> Result<(), RecordError> {
@@ -255,15 +308,6 @@ fn receive_loop(
     let mut taken: u64 = 0;
     let mut last_report = (start, 0u64);
     let mut failure: Option<RecordError> = None;
-    let mut send = |s: Sample| {
-        if !s.queued && tx.len() >= LATEST_VALUE_LIMIT {
-            return false;
-        }
-        match tx.try_send(s) {
-            Ok(()) => true,
-            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
-        }
-    };
     loop {
         if shutdown_requested()
             || failure.is_some()
@@ -288,7 +332,7 @@ fn receive_loop(
             CallbackProgression::Continue
         })?;
         let which = |t: Topic| ticked || fired[topic_index(t)];
-        match ports.take_from(which, clock, &mut send) {
+        match ports.take_from(which, clock, spool) {
             Ok(n) => taken += n as u64,
             Err(e) => failure = Some(e.into()),
         }
@@ -300,9 +344,11 @@ fn receive_loop(
                     .map(|m| m.len())
                     .unwrap_or(0);
                 eprint!(
-                    "\r  recording {}: {taken} messages, {rate:.0} msg/s, {:.1} MB   ",
+                    "\r  recording {}: {taken} messages, {rate:.0} msg/s, {:.1} MB, \
+                     {:.1} MB spooled   ",
                     options.path.display(),
-                    bytes as f64 / 1e6
+                    bytes as f64 / 1e6,
+                    spool.stats().in_flight_bytes as f64 / 1e6
                 );
                 let _ = std::io::stderr().flush();
                 last_report = (now, taken);
