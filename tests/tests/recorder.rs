@@ -1,0 +1,148 @@
+//! `edm-record` (issue 11): the real binary over real shared memory. Its writer thread (JSON,
+//! zstd, file I/O) runs at `SCHED_IDLE`, read from `/proc` while it records; a burst of joint
+//! commands with a 9 KiB report each (more than the writer encodes as fast, in a debug
+//! build: the spool backs up) followed at once by SIGTERM leaves a valid file with every
+//! joint command in order, nothing lost, and the spool drained.
+#![allow(clippy::unwrap_used)]
+
+use std::time::Duration;
+
+use edm_bus::Bus;
+use edm_integration_tests::{Pipeline, wait_until};
+use edm_msgs::{DisturbanceReport, JointCommand};
+use edm_recording::Recording;
+
+const SECOND: Duration = Duration::from_secs(1);
+const COMMANDS: u64 = 3000;
+/// `SCHED_IDLE` (`linux/sched.h`).
+const SCHED_IDLE: i64 = 5;
+
+/// (name, policy) of every thread of `pid` (`/proc/<pid>/task/<tid>/stat`: `comm` in
+/// parentheses, then fields 3…; the policy is field 41).
+fn thread_policies(pid: i32) -> Vec<(String, i64)> {
+    let mut out = Vec::new();
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return out;
+    };
+    for t in tasks.flatten() {
+        let Ok(stat) = std::fs::read_to_string(t.path().join("stat")) else {
+            continue;
+        };
+        let (Some(open), Some(close)) = (stat.find('('), stat.rfind(')')) else {
+            continue;
+        };
+        let name = stat[open + 1..close].to_owned();
+        // After ") ": field 3 is the first; field 41 is the 39th.
+        let policy = stat[close + 2..]
+            .split_whitespace()
+            .nth(41 - 3)
+            .and_then(|p| p.parse().ok())
+            .unwrap_or(-1);
+        out.push((name, policy));
+    }
+    out
+}
+
+#[test]
+fn the_writer_is_idle_class_and_sigterm_drains_the_spool_losing_nothing() {
+    let mut p = Pipeline::new("recorder");
+    let root = p.settings().root_path().to_path_buf();
+    let out = root.join("burst.mcap");
+    let prefix = p.prefix.clone();
+    let rec = p.spawn(
+        "edm-record",
+        &[
+            "--prefix",
+            &prefix,
+            "--out",
+            out.to_str().unwrap(),
+            "--topics",
+            "joint_command,disturbance_report",
+        ],
+    );
+    let node = p.node("burst");
+    let bus = Bus::new(&node, &prefix).unwrap();
+    let commands = bus.publisher::<JointCommand>().unwrap();
+    let reports = bus.publisher::<DisturbanceReport>().unwrap();
+    assert!(
+        wait_until(30 * SECOND, || commands.subscriber_count() >= 1
+            && reports.subscriber_count() >= 1),
+        "edm-record did not subscribe; stderr:\n{}",
+        p.process(rec).stderr()
+    );
+
+    // The writer thread ("edm-record-writer", cut to 15 bytes) is SCHED_IDLE; the
+    // receiving thread is not.
+    let pid = p.process(rec).pid();
+    let threads = thread_policies(pid);
+    let writer: Vec<_> = threads
+        .iter()
+        .filter(|(n, _)| n.starts_with("edm-record-writ"))
+        .collect();
+    assert_eq!(writer.len(), 1, "{threads:?}");
+    assert_eq!(writer[0].1, SCHED_IDLE, "{threads:?}");
+    let main = threads.iter().find(|(n, _)| n == "edm-record").unwrap();
+    assert_ne!(main.1, SCHED_IDLE, "{threads:?}");
+
+    // A burst at ≈ 5 kHz (within what the subscriber queues between two wake-ups), each
+    // command with a report, then SIGTERM at once.
+    let mut report = DisturbanceReport::ZERO;
+    for seq in 1..=COMMANDS {
+        let cmd =
+            JointCommand::new(seq, edm_os::now_ns(), &[0.1; 7], &[0.0; 7], &[0.0; 7]).unwrap();
+        commands.publish(cmd).unwrap();
+        report.command_sequence = seq;
+        report.compute_stamp_ns = edm_os::now_ns();
+        report.z2[0][0] = seq as f64 * 1e-3;
+        reports.publish(report).unwrap();
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    // Until every command was taken (not necessarily written) — then stop.
+    std::thread::sleep(Duration::from_millis(200));
+    p.process(rec).signal(libc::SIGTERM);
+    assert_eq!(
+        p.process(rec).wait(120 * SECOND),
+        Some(0),
+        "{}",
+        p.process(rec).stderr()
+    );
+    let stderr = p.process(rec).stderr();
+    println!("{stderr}");
+
+    let recording = Recording::open(&out).unwrap();
+    let recorded = recording.typed::<JointCommand>().unwrap();
+    let sequences: Vec<u64> = recorded.iter().map(|s| s.value.sequence).collect();
+    assert_eq!(
+        sequences,
+        (1..=COMMANDS).collect::<Vec<_>>(),
+        "every joint command, in order\n{stderr}"
+    );
+    let log_times: Vec<u64> = recorded.iter().map(|s| s.log_time_ns).collect();
+    assert!(log_times.windows(2).all(|w| w[0] <= w[1]));
+    // The reports that were received are all written (latest-value: the spool never reached
+    // half its bound here, so none was dropped).
+    let reports_written = recording.typed::<DisturbanceReport>().unwrap().len();
+    let line = stderr
+        .lines()
+        .find(|l| l.trim_start().starts_with("disturbance_report"))
+        .unwrap();
+    assert!(
+        line.contains(&format!("{reports_written} received, 0 dropped")),
+        "{line} vs {reports_written} written"
+    );
+    let line = stderr
+        .lines()
+        .find(|l| l.trim_start().starts_with("joint_command"))
+        .unwrap();
+    assert!(
+        line.contains(&format!("{COMMANDS} received, 0 dropped")),
+        "{line}"
+    );
+    assert!(
+        stderr.contains("writer thread SCHED_IDLE"),
+        "the summary names the writer's class\n{stderr}"
+    );
+    drop((commands, reports, bus));
+    drop(node);
+    assert!(p.leftovers().is_empty(), "{:?}", p.leftovers());
+}
