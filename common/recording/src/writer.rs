@@ -16,8 +16,9 @@ use crate::schema::{recording_schema, schema_name};
 /// The MCAP profile of a recording (none of the well-known ones applies).
 pub const PROFILE: &str = "edm";
 
-/// The zstd level of the chunks (zstd's default is 3).
-pub const COMPRESSION_LEVEL: u32 = 3;
+/// The zstd level of the chunks: 1, the fastest positive level (zstd's default, 3, took
+/// about half the writer's CPU time in `perf` at 1 kHz: `BENCHMARKS.md` §7).
+pub const COMPRESSION_LEVEL: u32 = 1;
 
 #[derive(Debug)]
 struct Channel {
