@@ -102,6 +102,8 @@ pub fn from_bytes<T: Message>(bytes: &[u8]) -> Option<T> {
 #[derive(Debug, Clone)]
 struct FieldCodec {
     key: String,
+    /// `"key":` as JSON, written as is before each value (escaped once, not per message).
+    key_json: Vec<u8>,
     desc: FieldDesc,
 }
 
@@ -118,9 +120,16 @@ impl Codec {
         let fields = desc
             .fields
             .iter()
-            .map(|f| FieldCodec {
-                key: json_key(f),
-                desc: f.clone(),
+            .map(|f| {
+                let key = json_key(f);
+                let mut key_json = Vec::with_capacity(key.len() + 3);
+                write_json_string(&key, &mut key_json);
+                key_json.push(b':');
+                FieldCodec {
+                    key,
+                    key_json,
+                    desc: f.clone(),
+                }
             })
             .collect();
         Codec { desc, fields }
@@ -149,8 +158,7 @@ impl Codec {
             if i > 0 {
                 out.push(b',');
             }
-            write_json_string(&f.key, out);
-            out.push(b':');
+            out.extend_from_slice(&f.key_json);
             let d = &f.desc;
             let region = bytes.get(d.offset..d.offset + d.size).unwrap_or(&[]);
             encode_field(d, region, out);
