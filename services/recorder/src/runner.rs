@@ -23,6 +23,11 @@ use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 use crate::receive::{Clock, Ports, TopicCounts};
 use crate::spool::{SpoolGauge, SpoolLimits, SpoolReceiver, SpoolSender, SpoolStats, spool};
 
+/// The least time between two takes (ns): after a wake-up the loop sleeps this long from
+/// it before waiting again, so it takes a few samples per topic each time instead of waking
+/// once per sample (≈ 3 000 wake-ups a second at 1 kHz, most of the receiving thread's CPU
+/// time). The shallowest recorder queue, 64 reports, holds 6.4 ms at 10 kHz.
+pub const RECEIVE_COALESCE_NS: u64 = 2_000_000;
 /// The loop's tick: `--duration`, progress, and the model-info query are checked this often.
 const TICK_NS: u64 = 100_000_000;
 
@@ -331,11 +336,14 @@ fn receive_loop(
             }
             CallbackProgression::Continue
         })?;
+        let woke = now_ns();
         let which = |t: Topic| ticked || fired[topic_index(t)];
         match ports.take_from(which, clock, spool) {
             Ok(n) => taken += n as u64,
             Err(e) => failure = Some(e.into()),
         }
+        // What arrives meanwhile wakes the next wait at once; a signal cuts the sleep short.
+        let _ = edm_os::sleep_until_ns(woke.saturating_add(RECEIVE_COALESCE_NS));
         if progress {
             let now = now_ns();
             if now.saturating_sub(last_report.0) >= 500_000_000 {
