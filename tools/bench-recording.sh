@@ -6,6 +6,8 @@
 # missed per topic, and the file size per minute (BENCHMARKS.md §7).
 # Usage: tools/bench-recording.sh [DURATION_S] [RATES] [MODEL]
 #        (default 60, "1000 10000", arm7_large_spacecraft). EDM_BENCH_DEBUG=1: debug binaries.
+#        EDM_BENCH_PIN="0:1": the service on CPU list 0, the commander and the recorder on 1
+#        (taskset; default: not pinned).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 duration="${1:-60}"
@@ -18,6 +20,11 @@ else
   cargo build --release --quiet --bin edm-disturbance --bin edm --bin edm-record
   bin=target/release
 fi
+pin_svc=() pin_other=()
+if [ -n "${EDM_BENCH_PIN:-}" ]; then
+  pin_svc=(taskset -c "${EDM_BENCH_PIN%%:*}")
+  pin_other=(taskset -c "${EDM_BENCH_PIN##*:}")
+fi
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export EDM_IPC_PREFIX="edmrec$$_"
@@ -26,14 +33,15 @@ mkdir -p "$EDM_IPC_ROOT"
 
 run() { # rate, label, record (0/1)
   local rate="$1" label="$2" record="$3" stats="$out/stats-$1-$2.json" rec=""
-  "$bin/edm-disturbance" --model "$model" --prefix bench --rate "$rate" --stats-json "$stats" 2>"$out/svc.log" &
+  echo "$rate Hz $label: load average at the start $(cut -d' ' -f1-3 /proc/loadavg)" >>"$out/load.txt"
+  "${pin_svc[@]}" "$bin/edm-disturbance" --model "$model" --prefix bench --rate "$rate" --stats-json "$stats" 2>"$out/svc.log" &
   local svc=$!
   if [ "$record" = 1 ]; then
-    "$bin/edm-record" --prefix bench --model "$model" --out "$out/run-$rate.mcap" --quiet 2>"$out/rec-$rate.log" &
+    "${pin_other[@]}" "$bin/edm-record" --prefix bench --model "$model" --out "$out/run-$rate.mcap" --quiet 2>"$out/rec-$rate.log" &
     rec=$!
   fi
   sleep 1
-  "$bin/edm" command --prefix bench --model "$model" --demo sine --rate "$rate" --duration "$duration" 2>"$out/cmd.log"
+  "${pin_other[@]}" "$bin/edm" command --prefix bench --model "$model" --demo sine --rate "$rate" --duration "$duration" 2>"$out/cmd.log"
   sleep 0.5
   if [ -n "$rec" ]; then kill -INT "$rec"; wait "$rec"; fi
   kill -TERM "$svc"
@@ -58,6 +66,8 @@ for rate in $rates; do
   run "$rate" "not recorded" 0
   run "$rate" recorded 1
 done
+echo
+cat "$out/load.txt"
 for rate in $rates; do
   echo
   echo "edm-record at $rate Hz (its summary):"
