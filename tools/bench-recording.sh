@@ -7,7 +7,8 @@
 # Usage: tools/bench-recording.sh [DURATION_S] [RATES] [MODEL]
 #        (default 60, "1000 10000", arm7_large_spacecraft). EDM_BENCH_DEBUG=1: debug binaries.
 #        EDM_BENCH_PIN="0:1": the service on CPU list 0, the commander and the recorder on 1
-#        (taskset; default: not pinned).
+#        (taskset; default: not pinned). EDM_BENCH_MONITOR=1: also a run with `edm monitor`
+#        (a consumer that records nothing: what one more subscriber costs the service).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 duration="${1:-60}"
@@ -31,12 +32,15 @@ export EDM_IPC_PREFIX="edmrec$$_"
 export EDM_IPC_ROOT="$out/ipc/"
 mkdir -p "$EDM_IPC_ROOT"
 
-run() { # rate, label, record (0/1)
+run() { # rate, label, record (0/1/monitor)
   local rate="$1" label="$2" record="$3" stats="$out/stats-$1-$2.json" rec=""
   echo "$rate Hz $label: load average at the start $(cut -d' ' -f1-3 /proc/loadavg)" >>"$out/load.txt"
   "${pin_svc[@]}" "$bin/edm-disturbance" --model "$model" --prefix bench --rate "$rate" --stats-json "$stats" 2>"$out/svc.log" &
   local svc=$!
-  if [ "$record" = 1 ]; then
+  if [ "$record" = monitor ]; then
+    "${pin_other[@]}" "$bin/edm" monitor --prefix bench >/dev/null 2>"$out/mon-$rate.log" &
+    rec=$!
+  elif [ "$record" = 1 ]; then
     "${pin_other[@]}" "$bin/edm-record" --prefix bench --model "$model" --out "$out/run-$rate.mcap" --quiet 2>"$out/rec-$rate.log" &
     rec=$!
   fi
@@ -64,6 +68,7 @@ PY
 printf '| rate | run | cycles | slips | exec p50 / p99 / p99.9 / max (µs) | file |\n|---|---|---:|---:|---|---|\n'
 for rate in $rates; do
   run "$rate" "not recorded" 0
+  if [ "${EDM_BENCH_MONITOR:-0}" = 1 ]; then run "$rate" "monitored" monitor; fi
   run "$rate" recorded 1
 done
 echo
