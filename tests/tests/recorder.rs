@@ -1,8 +1,9 @@
 //! `edm-record` (issue 11): the real binary over real shared memory. Its writer thread (JSON,
-//! zstd, file I/O) runs at `SCHED_IDLE`, read from `/proc` while it records; a burst of joint
-//! commands with a 9 KiB report each (more than the writer encodes as fast, in a debug
-//! build: the spool backs up) followed at once by SIGTERM leaves a valid file with every
-//! joint command in order, nothing lost, and the spool drained.
+//! zstd, file I/O) runs at `SCHED_IDLE`, read from `/proc` while it records. A burst of joint
+//! commands with a 9 KiB report each, sent while this test keeps every CPU busy at normal
+//! priority (so the idle-class writer gets next to no CPU time and the spool backs up,
+//! while receipt goes on), followed at once by SIGTERM, leaves a valid file with every joint
+//! command in order, nothing lost, and the spool drained.
 #![allow(clippy::unwrap_used)]
 
 use std::time::Duration;
@@ -84,7 +85,20 @@ fn the_writer_is_idle_class_and_sigterm_drains_the_spool_losing_nothing() {
     let main = threads.iter().find(|(n, _)| n == "edm-record").unwrap();
     assert_ne!(main.1, SCHED_IDLE, "{threads:?}");
 
-    // A burst at ≈ 5 kHz (within what the subscriber queues between two wake-ups), each
+    // Every CPU busy at normal priority: the idle-class writer waits, receipt does not.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let cpus = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let busy: Vec<_> = (0..cpus)
+        .map(|_| {
+            let stop = stop.clone();
+            std::thread::spawn(move || {
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    std::hint::spin_loop();
+                }
+            })
+        })
+        .collect();
+    // A burst at ≈ 5 kHz (within what the subscriber queues between two takes), each
     // command with a report, then SIGTERM at once.
     let mut report = DisturbanceReport::ZERO;
     for seq in 1..=COMMANDS {
@@ -99,6 +113,10 @@ fn the_writer_is_idle_class_and_sigterm_drains_the_spool_losing_nothing() {
     }
     // Until every command was taken (not necessarily written) — then stop.
     std::thread::sleep(Duration::from_millis(200));
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    for b in busy {
+        b.join().unwrap();
+    }
     p.process(rec).signal(libc::SIGTERM);
     assert_eq!(
         p.process(rec).wait(120 * SECOND),
@@ -142,6 +160,15 @@ fn the_writer_is_idle_class_and_sigterm_drains_the_spool_losing_nothing() {
         stderr.contains("writer thread SCHED_IDLE"),
         "the summary names the writer's class\n{stderr}"
     );
+    // The writer was held back: at least a third of the 28 MB of reports was spooled at once
+    // (so the drain after SIGTERM had that much to write).
+    let peak_mb: f64 = stderr
+        .split("spool: peak ")
+        .nth(1)
+        .and_then(|r| r.split(" MB").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    assert!(peak_mb >= 9.0, "spool peak {peak_mb} MB\n{stderr}");
     drop((commands, reports, bus));
     drop(node);
     assert!(p.leftovers().is_empty(), "{:?}", p.leftovers());
