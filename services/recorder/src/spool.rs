@@ -27,8 +27,8 @@ pub const MAX_SAMPLES_IN_FLIGHT: usize = 1 << 18;
 /// Default bound of the payload bytes in flight (MiB): ≈ 50 s of a 1 kHz pipeline's raw
 /// payloads (≈ 10.5 MB/s, reports dominate).
 pub const DEFAULT_MAX_MIB: usize = 512;
-/// Slots made at the start for each recorded topic (≈ 1 s of a 1 kHz stream; the 9 KiB
-/// reports' take ≈ 9.5 MB).
+/// Slots made at the start for each recorded topic (≈ 1 s of a 1 kHz stream; the slots of
+/// the 9 KiB reports take ≈ 9.5 MB).
 pub const PREALLOCATED_SLOTS: usize = 1024;
 
 /// The spool's bounds.
@@ -192,7 +192,8 @@ pub fn spool(
 
 impl SpoolSender {
     /// Copies `payload` of `topic` into a slot and hands it to the writer, or drops it as
-    /// the bounds say (`queued`: a topic that must not lose a sample). Never blocks.
+    /// the bounds say (`queued`: a topic that must not lose a sample). Never blocks; allocates
+    /// only when no slot of the topic is free (the spool grows, within its bound).
     pub fn offer(
         &mut self,
         topic: Topic,
