@@ -21,6 +21,10 @@ pub enum KernelError {
     InertiaNotPositiveDefinite,
     #[error("the singular value decomposition of Z2 did not converge in {sweeps} sweeps")]
     SvdDidNotConverge { sweeps: usize },
+    #[error("the articulated inertia at body {body} is not positive definite")]
+    ArticulatedInertiaNotPositiveDefinite { body: usize },
+    #[error("accelerations asked for before articulate on this workspace")]
+    NotArticulated,
     #[error("frame index {0} is out of range")]
     UnknownFrame(usize),
 }

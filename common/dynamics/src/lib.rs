@@ -11,7 +11,9 @@
 //! - the disturbance rate `ω_b = Z2 q̇`, the reaction-wheel momentum `h_w,b = S Z2 q̇` and the
 //!   feedforward wheel torque `τ_w,b = d/dt h_w,b` ([`wheel`]);
 //! - for simulation and planning: the full `H` ([`crba`]), the Coriolis/centrifugal bias
-//!   ([`rnea`]), frame poses and Jacobians ([`jacobian`]).
+//!   ([`rnea`]), frame poses and Jacobians ([`jacobian`]);
+//! - O(n) forward dynamics (articulated-body algorithm) and the hybrid problem with the arm's
+//!   accelerations imposed, for the simulator ([`articulated`]).
 //!
 //! [`evaluate`] runs the per-cycle part (everything but `H`, bias and Jacobians) and performs no
 //! heap allocation. Nothing here does IPC or logging.
@@ -23,6 +25,7 @@
 //! Unless a name says otherwise (`_n` inertial), vectors are in spacecraft body axes (`_b`).
 
 mod arith;
+pub mod articulated;
 pub mod crba;
 pub mod disturbance;
 pub mod error;

@@ -3,6 +3,7 @@
 use edm_model::Model;
 use nalgebra::{DMatrix, DMatrixView, DVector, Matrix3, Matrix6, Vector3};
 
+use crate::articulated::buffers::ArticulatedBuffers;
 use crate::error::KernelError;
 use crate::spatial::{Placement, SpatialInertia, Twist, Wrench};
 use crate::svd::SvdWorkspace;
@@ -94,6 +95,8 @@ pub struct Workspace {
     // ---- full dynamics ----
     pub(crate) h: DMatrix<f64>,
     pub(crate) bias: DVector<f64>,
+    // ---- O(n) forward / hybrid dynamics ----
+    pub(crate) fd: ArticulatedBuffers,
 }
 
 impl Workspace {
@@ -157,6 +160,7 @@ impl Workspace {
             wrenches: vec![Wrench::default(); nb],
             h: DMatrix::zeros(6 + n, 6 + n),
             bias: DVector::zeros(6 + n),
+            fd: ArticulatedBuffers::new(n),
         }
     }
 

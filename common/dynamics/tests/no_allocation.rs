@@ -68,5 +68,24 @@ fn per_cycle_evaluation_does_not_allocate() {
             "{}: H and bias allocated {count} times",
             model.name()
         );
+        // So are the O(n) forward dynamics (ABA) and the hybrid inverse dynamics.
+        let load = edm_dynamics::articulated::BaseLoad {
+            removed_inertia_b: nalgebra::Matrix3::identity() * 0.01,
+            ..edm_dynamics::articulated::BaseLoad::NONE
+        };
+        let count = allocations_in(|| {
+            for [q, tau, qdd] in &states {
+                edm_dynamics::articulated::forward_dynamics(&model, &mut ws, q, &nu, tau, &load)
+                    .unwrap();
+                edm_dynamics::articulated::inverse_dynamics(&model, &mut ws, q, &nu, qdd, &load)
+                    .unwrap();
+            }
+        });
+        assert_eq!(
+            count,
+            0,
+            "{}: the articulated passes allocated {count} times",
+            model.name()
+        );
     }
 }
