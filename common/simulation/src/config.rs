@@ -78,6 +78,28 @@ impl ArmMode {
     }
 }
 
+/// How the equations of motion are solved at each RK4 stage (the same equations either way,
+/// `crate::plant`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Dynamics {
+    /// O(n): the articulated-body algorithm for given efforts, the floating-base hybrid
+    /// inverse dynamics for a prescribed arm (`edm_dynamics::articulated`).
+    #[default]
+    Articulated,
+    /// The reference: build `H` and the bias, factor (`O(n³)`).
+    MassMatrix,
+}
+
+impl Dynamics {
+    pub fn name(self) -> &'static str {
+        match self {
+            Dynamics::Articulated => "articulated",
+            Dynamics::MassMatrix => "mass_matrix",
+        }
+    }
+}
+
 /// Where the wheels' feedforward torque comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -112,6 +134,10 @@ pub struct IntegratorConfig {
     pub step_s: f64,
     /// RK4 steps per step.
     pub substeps: u32,
+    /// How each RK4 stage solves the dynamics (`"articulated"`, the default, or the
+    /// reference `"mass_matrix"`).
+    #[serde(default)]
+    pub dynamics: Dynamics,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -277,6 +303,7 @@ impl SimConfig {
             integrator: IntegratorConfig {
                 step_s: 1e-3,
                 substeps: 1,
+                dynamics: Dynamics::Articulated,
             },
             initial: InitialConfig {
                 attitude_wxyz: [1.0, 0.0, 0.0, 0.0],

@@ -26,7 +26,7 @@ pub mod simulator;
 pub mod state;
 pub mod trajectory;
 
-pub use config::{ArmMode, ControlMode, Feedforward, SimConfig};
+pub use config::{ArmMode, ControlMode, Dynamics, Feedforward, SimConfig};
 pub use control::jets::JetOutput;
 pub use control::wheels::{ClipEpisode, SeverityChange, WheelTelemetry};
 pub use edm_wheels::{LimitKind, Severity};

@@ -50,14 +50,19 @@
 //! # Tracking
 //! `τ` is given; the whole `(6+n)` system is solved for `[a_b; q̈]`.
 
-use edm_dynamics::{Workspace, crba::mass_matrix, rnea::bias_forces};
+mod articulated;
+mod mass_matrix;
+
+use edm_dynamics::{Workspace, crba::mass_matrix};
 use edm_model::Model;
 use nalgebra::{
     Cholesky, DMatrix, DVector, Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6,
 };
 
+use crate::config::Dynamics;
 use crate::error::SimError;
 use crate::motion::ArmMotion;
+use articulated::LastEvaluation;
 use edm_numeric::Side;
 
 /// Index of the angular rows in a linear-first twist or wrench (DESIGN.md §2).
@@ -197,7 +202,15 @@ pub(crate) enum ArmDrive<'a> {
 pub(crate) struct Plant {
     pub layout: Layout,
     pub rotors: Rotors,
+    dynamics: Dynamics,
     ws: Workspace,
+    /// The hybrid inverse dynamics' workspace (articulated mode), apart from `ws` so that
+    /// `ws` keeps the articulated inertias of the last `(q, ν)`.
+    hybrid_ws: Workspace,
+    /// The `(q, ν)` that `ws`'s articulated inertias belong to, if valid.
+    aba_of: (Vec<f64>, Vec<f64>),
+    aba_valid: bool,
+    last: LastEvaluation,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     pub qdd: Vec<f64>,
@@ -217,13 +230,18 @@ pub(crate) struct Plant {
 }
 
 impl Plant {
-    pub fn new(model: &Model, rotors: Rotors) -> Plant {
+    pub fn new(model: &Model, rotors: Rotors, dynamics: Dynamics) -> Plant {
         let n = model.dof();
         let m = rotors.len();
         Plant {
             layout: Layout { n, m },
             rotors,
+            dynamics,
             ws: Workspace::new(model),
+            hybrid_ws: Workspace::new(model),
+            aba_of: (vec![0.0; n], vec![0.0; 6 + n]),
+            aba_valid: false,
+            last: LastEvaluation::default(),
             q: vec![0.0; n],
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
@@ -238,28 +256,6 @@ impl Plant {
             bias_of: (vec![0.0; n], vec![0.0; 6 + n]),
             bias_valid: false,
         }
-    }
-
-    /// `H(q)` and the bias `C(q, ν) ν` into the workspace, skipping what is already there
-    /// for exactly these `q` (and `ν`): a prescribed step's two mid-point stages share `q`, its
-    /// last stage and the end evaluation share `q`, and the end evaluation and the next step's
-    /// first stage share `(q, ν)`.
-    fn update_kernel(&mut self, model: &Model) -> Result<(), SimError> {
-        let same = |c: &[f64], v: &[f64]| c.iter().zip(v).all(|(a, b)| a.to_bits() == b.to_bits());
-        if !(self.h_valid && same(&self.h_of, &self.q)) {
-            self.h_valid = false;
-            mass_matrix(model, &mut self.ws, &self.q)?;
-            self.h_of.copy_from_slice(&self.q);
-            self.h_valid = true;
-        }
-        if !(self.bias_valid && same(&self.bias_of.0, &self.q) && same(&self.bias_of.1, &self.nu)) {
-            self.bias_valid = false;
-            bias_forces(model, &mut self.ws, &self.q, &self.nu)?;
-            self.bias_of.0.copy_from_slice(&self.q);
-            self.bias_of.1.copy_from_slice(&self.nu);
-            self.bias_valid = true;
-        }
-        Ok(())
     }
 
     /// Sets the joint rates in `x` to `new_qd` as an *impulsive* internal motion: an
@@ -363,7 +359,6 @@ impl Plant {
         let prescribed = !matches!(drive, ArmDrive::Effort);
         self.nu[..6].copy_from_slice(&x[Layout::VEL..Layout::VEL + 6]);
         self.nu[6..].copy_from_slice(&self.qd);
-        self.update_kernel(model)?;
 
         let v = Vector3::new(x[Layout::VEL], x[Layout::VEL + 1], x[Layout::VEL + 2]);
         let w = Vector3::new(x[Layout::OMEGA], x[Layout::OMEGA + 1], x[Layout::OMEGA + 2]);
@@ -372,64 +367,9 @@ impl Plant {
         let gu = self.rotors.combine(&inputs.wheel_torque);
         let gyro = w.cross(&h_r) + gu;
 
-        let h = self.ws.mass_matrix();
-        let c = self.ws.bias();
-        let mut base = Vector6::zeros();
-        for i in 0..3 {
-            base[i] = inputs.force_b[i] - c[i];
-            base[3 + i] = inputs.moment_b[i] - c[3 + i] - gyro[i];
-        }
-        let accel_b: Vector6<f64> = if prescribed {
-            let mut a = Matrix6::zeros();
-            for r in 0..6 {
-                for col in 0..6 {
-                    a[(r, col)] = h[(r, col)];
-                }
-                for j in 0..n {
-                    base[r] -= h[(r, 6 + j)] * self.qdd[j];
-                }
-            }
-            for r in 0..3 {
-                for col in 0..3 {
-                    a[(3 + r, 3 + col)] -= self.rotors.spin_inertia_b[(r, col)];
-                }
-            }
-            let chol = a.cholesky().ok_or(SimError::SingularDynamics)?;
-            let acc = chol.solve(&base);
-            for j in 0..n {
-                let mut tau = c[6 + j];
-                for i in 0..6 {
-                    tau += h[(6 + j, i)] * acc[i];
-                }
-                for k in 0..n {
-                    tau += h[(6 + j, 6 + k)] * self.qdd[k];
-                }
-                self.effort[j] = tau;
-            }
-            acc
-        } else {
-            self.full.copy_from(h);
-            for r in 0..3 {
-                for col in 0..3 {
-                    self.full[(3 + r, 3 + col)] -= self.rotors.spin_inertia_b[(r, col)];
-                }
-            }
-            for i in 0..6 {
-                self.full_rhs[i] = base[i];
-            }
-            for j in 0..n {
-                self.full_rhs[6 + j] = inputs.joint_effort[j] - c[6 + j];
-                self.effort[j] = inputs.joint_effort[j];
-            }
-            // Factor in place: the matrix storage moves into the factor and back, no allocation.
-            let matrix = std::mem::replace(&mut self.full, DMatrix::zeros(0, 0));
-            let chol = Cholesky::new(matrix).ok_or(SimError::SingularDynamics)?;
-            chol.solve_mut(&mut self.full_rhs);
-            self.full = chol.unpack();
-            for j in 0..n {
-                self.qdd[j] = self.full_rhs[6 + j];
-            }
-            Vector6::from_fn(|i, _| self.full_rhs[i])
+        let accel_b = match self.dynamics {
+            Dynamics::MassMatrix => self.solve_mass_matrix(model, inputs, prescribed, &gyro)?,
+            Dynamics::Articulated => self.solve_articulated(model, inputs, prescribed, &gyro)?,
         };
         let wd = Vector3::new(accel_b[3], accel_b[4], accel_b[5]);
 
@@ -469,23 +409,13 @@ impl Plant {
     /// (linear N·s, angular N·m·s), and the kinetic energy (J), for the state last evaluated
     /// from the state vector.
     pub fn momentum_and_energy(&self, speeds: &[f64]) -> (Vector3<f64>, Vector3<f64>, f64) {
-        let h = self.ws.mass_matrix();
-        let dim = self.nu.len();
-        let mut p = Vector6::zeros();
-        let mut energy = 0.0;
-        for r in 0..dim {
-            let mut hv = 0.0;
-            for col in 0..dim {
-                hv += h[(r, col)] * self.nu[col];
-            }
-            if r < 6 {
-                p[r] = hv;
-            }
-            energy += 0.5 * self.nu[r] * hv;
-        }
+        let (p, energy) = match self.dynamics {
+            Dynamics::MassMatrix => self.momentum_and_energy_mass_matrix(),
+            Dynamics::Articulated => (self.last.momentum, self.last.energy),
+        };
         let h_r = self.rotors.momentum_b(speeds);
         let w = Vector3::new(self.nu[3], self.nu[4], self.nu[5]);
-        energy += w.dot(&h_r);
+        let mut energy = energy + w.dot(&h_r);
         for k in 0..self.rotors.len() {
             energy += 0.5 * self.rotors.inertia[k] * speeds[k] * speeds[k];
         }
@@ -500,18 +430,13 @@ impl Plant {
     /// drift): spacecraft motion `|A ν_b|` and arm motion `|B q̇|` (linear, angular) and rotor
     /// spin `Σ J_k |Ω_k|`.
     pub fn momentum_scales(&self, speeds: &[f64]) -> (f64, f64) {
-        let h = self.ws.mass_matrix();
-        let n = self.layout.n;
-        let mut base = Vector6::<f64>::zeros();
-        let mut arm = Vector6::<f64>::zeros();
-        for r in 0..6 {
-            for col in 0..6 {
-                base[r] += h[(r, col)] * self.nu[col];
-            }
-            for j in 0..n {
-                arm[r] += h[(r, 6 + j)] * self.nu[6 + j];
-            }
-        }
+        let (base, arm) = match self.dynamics {
+            Dynamics::MassMatrix => self.momentum_parts_mass_matrix(),
+            Dynamics::Articulated => (
+                self.last.base_momentum,
+                self.last.momentum - self.last.base_momentum,
+            ),
+        };
         let lin = base.fixed_rows::<3>(0).norm() + arm.fixed_rows::<3>(0).norm();
         let rotor: f64 = (0..self.rotors.len())
             .map(|k| self.rotors.inertia[k] * speeds[k].abs())

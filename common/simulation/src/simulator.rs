@@ -91,7 +91,7 @@ impl Simulator {
         let (wheels, rotors) = setup::wheels(config)?;
         let m = rotors.len();
         let jets = setup::jets(config);
-        let plant = Plant::new(&model, rotors);
+        let plant = Plant::new(&model, rotors, config.integrator.dynamics);
         let x = setup::initial_state(config, plant.layout)?;
         let attitude_ref = quat_of(&x);
         let len = x.len();
