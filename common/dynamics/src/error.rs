@@ -25,6 +25,8 @@ pub enum KernelError {
     ArticulatedInertiaNotPositiveDefinite { body: usize },
     #[error("accelerations asked for before articulate on this workspace")]
     NotArticulated,
+    #[error("hybrid_solve asked for before hybrid_prepare on this workspace")]
+    NotPrepared,
     #[error("frame index {0} is out of range")]
     UnknownFrame(usize),
 }

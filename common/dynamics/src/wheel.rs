@@ -34,3 +34,43 @@ pub(crate) fn wheel_terms_unchecked<F: Fma>(ws: &mut Workspace, qd: &[f64], sums
     ws.wheel_momentum_b = momentum;
     ws.wheel_torque_b = -(sums.angular - cross::<F>(&ws.system_com_b, &sums.linear));
 }
+
+/// Only the feedforward wheel torque `τ_w,b` (N·m, body axes) and the system centre of mass
+/// (m, spacecraft frame) for one joint state: the one outward pass of
+/// [`crate::evaluate`] and the mass sums, without `A`, `B`, `Z` or the SVD (a simulator's
+/// feedforward needs nothing else). Read them with [`Workspace::wheel_torque_b`] and
+/// [`Workspace::system_com_b`]; the workspace's other per-cycle results are not updated.
+/// Equal to [`crate::evaluate`]'s up to rounding (the mass sums are added in another order).
+/// Allocation-free.
+pub fn wheel_torque(
+    model: &edm_model::Model,
+    ws: &mut Workspace,
+    state: crate::JointState<'_>,
+) -> Result<(), crate::KernelError> {
+    ws.check_model(model)?;
+    crate::error::check_vector("q", state.q, ws.n)?;
+    crate::error::check_vector("qd", state.qd, ws.n)?;
+    crate::error::check_vector("qdd", state.qdd, ws.n)?;
+    wheel_torque_dispatch(ws, state);
+    Ok(())
+}
+
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn wheel_torque_dispatch(ws: &mut Workspace, state: crate::JointState<'_>) {
+    multiversion::target::match_target! {
+        "x86_64+fma" => wheel_torque_only::<crate::arith::Fused>(ws, state),
+        _ => wheel_torque_only::<crate::arith::Separate>(ws, state),
+    }
+}
+
+#[inline(always)]
+fn wheel_torque_only<F: Fma>(ws: &mut Workspace, state: crate::JointState<'_>) {
+    let sums = crate::kinematics::forward_pass_with_rates::<F>(ws, state.q, state.qd, state.qdd);
+    let (mut mass, mut first) = (0.0, Vector3::zeros());
+    for body in &ws.composite[..=ws.n] {
+        mass += body.mass;
+        first += body.first_moment;
+    }
+    ws.system_com_b = first / mass;
+    ws.wheel_torque_b = -(sums.angular - cross::<F>(&ws.system_com_b, &sums.linear));
+}

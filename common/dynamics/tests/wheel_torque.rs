@@ -118,3 +118,45 @@ fn wheel_torque_without_acceleration_is_the_velocity_product_term_alone() {
         assert!((analytic - numeric).norm() <= 1e-8 * numeric.norm());
     }
 }
+
+/// The feedforward-only entry point gives `evaluate`'s `τ_w,b` and centre of mass.
+#[test]
+fn wheel_torque_alone_equals_the_full_evaluation() {
+    let mut models: Vec<edm_model::Model> = edm_testkit::SHIPPED_MODELS
+        .iter()
+        .map(|n| edm_testkit::shipped_model(n))
+        .collect();
+    models.push(edm_testkit::generate::spatial_chain(32, 32));
+    for model in models {
+        let n = model.dof();
+        let (mut full, mut alone) = (
+            edm_dynamics::Workspace::new(&model),
+            edm_dynamics::Workspace::new(&model),
+        );
+        let mut r = edm_testkit::random::rng(4);
+        for _ in 0..100 {
+            let q = edm_testkit::random::random_q(&model, &mut r);
+            let qd = edm_testkit::random::random_vector(n, &mut r, 1.0);
+            let qdd = edm_testkit::random::random_vector(n, &mut r, 2.0);
+            let state = edm_dynamics::JointState {
+                q: &q,
+                qd: &qd,
+                qdd: &qdd,
+            };
+            edm_dynamics::evaluate(&model, &mut full, state).unwrap();
+            edm_dynamics::wheel::wheel_torque(&model, &mut alone, state).unwrap();
+            let (a, b) = (full.wheel_torque_b(), alone.wheel_torque_b());
+            assert!(
+                (a - b).norm() <= 1e-13 * a.norm().max(1e-3),
+                "{}",
+                model.name()
+            );
+            let (a, b) = (full.system_com_b(), alone.system_com_b());
+            assert!(
+                (a - b).norm() <= 1e-14 * a.norm().max(1.0),
+                "{}",
+                model.name()
+            );
+        }
+    }
+}

@@ -71,8 +71,13 @@ criterion_group!(benches, bench_step);
 fn main() {
     benches();
     Criterion::default().configure_from_args().final_summary();
+    // A criterion filter (a name fragment) limits the wall-clock runs too (profiling one mode).
+    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     println!("\nreal-time factor, {MODEL}, 1 ms step, 60 s simulated per mode (wall clock):");
     for (name, mode, arm) in CASES {
+        if filter.as_ref().is_some_and(|f| !name.contains(f.as_str())) {
+            continue;
+        }
         let mut sim = simulator(mode, arm);
         let start = Instant::now();
         while sim.time() < 60.0 - 1e-9 {

@@ -210,6 +210,9 @@ pub(crate) struct Plant {
     /// The `(q, ν)` that `ws`'s articulated inertias belong to, if valid.
     aba_of: (Vec<f64>, Vec<f64>),
     aba_valid: bool,
+    /// The `q` that `hybrid_ws`'s composite inertias belong to, if valid.
+    hybrid_of: Vec<f64>,
+    hybrid_valid: bool,
     last: LastEvaluation,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
@@ -241,6 +244,8 @@ impl Plant {
             hybrid_ws: Workspace::new(model),
             aba_of: (vec![0.0; n], vec![0.0; 6 + n]),
             aba_valid: false,
+            hybrid_of: vec![0.0; n],
+            hybrid_valid: false,
             last: LastEvaluation::default(),
             q: vec![0.0; n],
             qd: vec![0.0; n],

@@ -10,7 +10,7 @@
 //! first stage reuses the end evaluation's, and a prescribed step's mid-point stages share
 //! one `H`, as do its last stage and the end evaluation.
 //!
-//! The kernel feedforward is `u = G⁺ τ_w,b` with `τ_w,b` from `edm_dynamics::evaluate` on the
+//! The kernel feedforward is `u = G⁺ τ_w,b` with `τ_w,b` from `edm_dynamics::wheel::wheel_torque` on the
 //! commanded `(q, q̇, q̈)` at the middle of the step, `t + Δt/2`: the held torque's impulse
 //! over the step then matches the continuous one to O(Δt³) instead of O(Δt²). With jets
 //! holding the position (`wheels+jets`), the moment of their force about the system centre of

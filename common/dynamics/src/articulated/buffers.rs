@@ -30,8 +30,14 @@ pub(crate) struct ArticulatedBuffers {
     pub(crate) pa: Vec<Vector6<f64>>,
     /// body i's spatial acceleration
     pub(crate) a: Vec<Vector6<f64>>,
-    /// composite rigid inertia of body i's subtree (inverse dynamics)
+    /// composite rigid inertia of body i's subtree (hybrid dynamics; `[0]` also in `articulate`)
     pub(crate) composite: Vec<SpatialInertia>,
+    /// body i's own inertia (hybrid dynamics)
+    pub(crate) body: Vec<SpatialInertia>,
+    /// Cholesky factor of `Iᶜ_0 − diag(0, J_removed)` (hybrid dynamics, reciprocal diagonal)
+    pub(crate) hybrid_factor: Matrix6<f64>,
+    /// `hybrid_prepare` ran and its results are current
+    pub(crate) hybrid_prepared: bool,
     /// Cholesky factor of the spacecraft's articulated inertia (reciprocal diagonal)
     pub(crate) base_factor: Matrix6<f64>,
     /// `articulate` ran and its results are current
@@ -70,6 +76,9 @@ impl ArticulatedBuffers {
             pa: vec![Vector6::zeros(); nb],
             a: vec![Vector6::zeros(); nb],
             composite: vec![zero_inertia; nb],
+            body: vec![zero_inertia; nb],
+            hybrid_factor: Matrix6::identity(),
+            hybrid_prepared: false,
             base_factor: Matrix6::identity(),
             articulated: false,
             nu_dot: DVector::zeros(6 + n),

@@ -67,6 +67,7 @@ pub fn articulate(
     check_nu(nu, ws.n)?;
     check_vector("removed inertia", removed_inertia_b.as_slice(), 9)?;
     ws.fd.articulated = false;
+    ws.fd.hybrid_prepared = false;
     forward_kinematics_dispatch(ws, q);
     articulate_dispatch(ws, nu, removed_inertia_b)?;
     ws.fd.articulated = true;

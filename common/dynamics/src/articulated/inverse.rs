@@ -3,6 +3,9 @@
 //! the unknowns (Featherstone's floating-base inverse dynamics, in the one frame of
 //! [`super::forward`]).
 //!
+//! Steps 2's inertias and 3's factor depend on `q` only ([`hybrid_prepare`]); the rest
+//! ([`hybrid_solve`]) is repeated for each `(ν, q̈, load)` at that `q`.
+//!
 //! 1. Outward with the spacecraft held (`a'_0 = 0`): `v_i = v_λ + S_j q̇_j`,
 //!    `a'_i = a'_λ + v_λ × S_j q̇_j + S_j q̈_j`, `f_i = I_i a'_i + v_i ×* I_i v_i`.
 //! 2. Inward: composite inertias `Iᶜ_λ += Iᶜ_i` and forces `F_λ += F_i` (rigid-body sums:
@@ -27,8 +30,9 @@ use crate::workspace::Workspace;
 
 /// The spacecraft's acceleration and the joint efforts for joint positions `q`, velocities
 /// `nu = [v_b (m/s), ω_b (rad/s), q̇]`, imposed joint accelerations `qdd` and the
-/// spacecraft's `load`. Results: [`Workspace::fd_nu_dot`] (`[v̇_b; ω̇_b; qdd]`),
-/// [`Workspace::fd_effort`] and the momentum accessors. Allocation-free.
+/// spacecraft's `load`: [`hybrid_prepare`] then [`hybrid_solve`]. Results:
+/// [`Workspace::fd_nu_dot`] (`[v̇_b; ω̇_b; qdd]`), [`Workspace::fd_effort`] and the momentum
+/// accessors. Allocation-free.
 pub fn inverse_dynamics(
     model: &Model,
     ws: &mut Workspace,
@@ -37,59 +41,66 @@ pub fn inverse_dynamics(
     qdd: &[f64],
     load: &BaseLoad,
 ) -> Result<(), KernelError> {
-    ws.check_model(model)?;
-    check_vector("q", q, ws.n)?;
-    check_nu(nu, ws.n)?;
-    check_vector("qdd", qdd, ws.n)?;
-    let w = wrench6(&load.wrench_b);
-    check_vector("base wrench", w.as_slice(), 6)?;
-    check_vector("removed inertia", load.removed_inertia_b.as_slice(), 9)?;
-    ws.fd.articulated = false;
-    forward_kinematics_dispatch(ws, q);
-    inverse_dispatch(ws, nu, qdd, &w, &load.removed_inertia_b)
+    hybrid_prepare(model, ws, q, &load.removed_inertia_b)?;
+    hybrid_solve(model, ws, nu, qdd, &load.wrench_b)
 }
 
-#[multiversion(targets("x86_64+avx2+fma"))]
-fn inverse_dispatch(
+/// The `q` part of [`inverse_dynamics`] (steps 2's inertias and 3's factor): forward
+/// kinematics, the composite inertias and the factor of `Iᶜ_0 − diag(0, J_removed)`;
+/// `removed_inertia_b` in kg·m², body axes.
+pub fn hybrid_prepare(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    removed_inertia_b: &Matrix3<f64>,
+) -> Result<(), KernelError> {
+    ws.check_model(model)?;
+    check_vector("q", q, ws.n)?;
+    check_vector("removed inertia", removed_inertia_b.as_slice(), 9)?;
+    ws.fd.articulated = false;
+    ws.fd.hybrid_prepared = false;
+    forward_kinematics_dispatch(ws, q);
+    prepare_dispatch(ws, removed_inertia_b)?;
+    ws.fd.hybrid_prepared = true;
+    Ok(())
+}
+
+/// The `(ν, q̈, load)` part of [`inverse_dynamics`], after [`hybrid_prepare`] on this
+/// workspace: `nu` as there, `qdd` the imposed joint accelerations, `wrench_b` the wrench on
+/// the spacecraft at its frame origin (body axes, N and N·m).
+pub fn hybrid_solve(
+    model: &Model,
     ws: &mut Workspace,
     nu: &[f64],
     qdd: &[f64],
-    wrench: &Vector6<f64>,
-    removed: &Matrix3<f64>,
+    wrench_b: &crate::spatial::Wrench,
 ) -> Result<(), KernelError> {
+    ws.check_model(model)?;
+    check_nu(nu, ws.n)?;
+    check_vector("qdd", qdd, ws.n)?;
+    let w = wrench6(wrench_b);
+    check_vector("base wrench", w.as_slice(), 6)?;
+    if !ws.fd.hybrid_prepared {
+        return Err(KernelError::NotPrepared);
+    }
+    solve_dispatch(ws, nu, qdd, &w);
+    Ok(())
+}
+
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), KernelError> {
     let n = ws.n;
     let fd = &mut ws.fd;
-    let v0 = Vector6::from_column_slice(&nu[..6]);
-    let body0 = ws.composite[0];
-    let h0 = rigid_mul(&body0, &v0);
-    fd.v[0] = v0;
-    fd.a[0] = Vector6::zeros();
-    fd.pa[0] = cross_force(&v0, &h0) - wrench;
-    fd.composite[0] = body0;
-    let mut momentum = h0;
-    let mut twice_energy = v0.dot(&h0);
-    for i in 1..=n {
-        let j = i - 1;
-        let p = ws.parent[i];
-        let s = twist6(&ws.joint_twist_b[j]);
-        let vj = s * nu[6 + j];
-        let vp = fd.v[p];
-        let v = vp + vj;
-        let a = fd.a[p] + cross_motion(&vp, &vj) + s * qdd[j];
-        let body = ws.composite[i];
-        let h = rigid_mul(&body, &v);
-        fd.s[j] = s;
-        fd.v[i] = v;
-        fd.a[i] = a;
-        fd.pa[i] = rigid_mul(&body, &a) + cross_force(&v, &h);
-        fd.composite[i] = body;
-        momentum += h;
-        twice_energy += v.dot(&h);
+    for i in 0..=n {
+        fd.body[i] = ws.composite[i];
+        fd.composite[i] = ws.composite[i];
+    }
+    for j in 0..n {
+        fd.s[j] = twist6(&ws.joint_twist_b[j]);
     }
     for i in (1..=n).rev() {
         let p = ws.parent[i];
-        let (f, c) = (fd.pa[i], fd.composite[i]);
-        fd.pa[p] += f;
+        let c = fd.composite[i];
         rigid_add(&mut fd.composite[p], &c);
     }
     let mut a_base = rigid_matrix(&fd.composite[0]);
@@ -98,9 +109,45 @@ fn inverse_dispatch(
             a_base[(3 + r, 3 + c)] -= removed[(r, c)];
         }
     }
-    let factor =
+    fd.hybrid_factor =
         cholesky6(&a_base).ok_or(KernelError::ArticulatedInertiaNotPositiveDefinite { body: 0 })?;
-    let a0 = cholesky6_solve(&factor, &(-fd.pa[0]));
+    Ok(())
+}
+
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn solve_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64], wrench: &Vector6<f64>) {
+    let n = ws.n;
+    let fd = &mut ws.fd;
+    let v0 = Vector6::from_column_slice(&nu[..6]);
+    let body0 = fd.body[0];
+    let h0 = rigid_mul(&body0, &v0);
+    fd.v[0] = v0;
+    fd.a[0] = Vector6::zeros();
+    fd.pa[0] = cross_force(&v0, &h0) - wrench;
+    let mut momentum = h0;
+    let mut twice_energy = v0.dot(&h0);
+    for i in 1..=n {
+        let j = i - 1;
+        let p = ws.parent[i];
+        let s = fd.s[j];
+        let vj = s * nu[6 + j];
+        let vp = fd.v[p];
+        let v = vp + vj;
+        let a = fd.a[p] + cross_motion(&vp, &vj) + s * qdd[j];
+        let body = &fd.body[i];
+        let h = rigid_mul(body, &v);
+        fd.v[i] = v;
+        fd.a[i] = a;
+        fd.pa[i] = rigid_mul(body, &a) + cross_force(&v, &h);
+        momentum += h;
+        twice_energy += v.dot(&h);
+    }
+    for i in (1..=n).rev() {
+        let p = ws.parent[i];
+        let f = fd.pa[i];
+        fd.pa[p] += f;
+    }
+    let a0 = cholesky6_solve(&fd.hybrid_factor, &(-fd.pa[0]));
     for r in 0..6 {
         fd.nu_dot[r] = a0[r];
     }
@@ -113,5 +160,4 @@ fn inverse_dispatch(
     fd.momentum = momentum;
     fd.kinetic_energy = 0.5 * twice_energy;
     fd.base_momentum = rigid_mul(&fd.composite[0], &v0);
-    Ok(())
 }

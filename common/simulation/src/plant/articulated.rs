@@ -7,9 +7,12 @@
 //!   the next evaluation has bit-identical `(q, ν)` (the end-of-step evaluation and the next
 //!   step's first RK4 stage, whose held inputs differ), so that stage costs only the solve.
 //! - Prescribed arm (or computed torque's imposed `q̈*`): the hybrid inverse dynamics, on a
-//!   second workspace so the articulated inertias stay cached.
+//!   second workspace so the articulated inertias stay cached; its `q` part (forward
+//!   kinematics, composite inertias, the 6×6 factor) is reused while `q` is bit-identical
+//!   (a prescribed step's two mid-point stages, its last stage and the end evaluation, the end
+//!   evaluation and the next step's first stage: two of five per step are computed).
 
-use edm_dynamics::articulated::{BaseLoad, accelerations, articulate, inverse_dynamics};
+use edm_dynamics::articulated::{accelerations, articulate, hybrid_prepare, hybrid_solve};
 use edm_dynamics::spatial::Wrench;
 use edm_model::Model;
 use nalgebra::{Vector3, Vector6};
@@ -48,18 +51,24 @@ impl Plant {
             f: inputs.force_b,
             n: inputs.moment_b - gyro,
         };
+        let same = |c: &[f64], v: &[f64]| c.iter().zip(v).all(|(a, b)| a.to_bits() == b.to_bits());
         let ws = if prescribed {
-            let load = BaseLoad {
-                wrench_b,
-                removed_inertia_b: self.rotors.spin_inertia_b,
-            };
+            if !(self.hybrid_valid && same(&self.hybrid_of, &self.q)) {
+                self.hybrid_valid = false;
+                hybrid_prepare(
+                    model,
+                    &mut self.hybrid_ws,
+                    &self.q,
+                    &self.rotors.spin_inertia_b,
+                )?;
+                self.hybrid_of.copy_from_slice(&self.q);
+                self.hybrid_valid = true;
+            }
             let ws = &mut self.hybrid_ws;
-            inverse_dynamics(model, ws, &self.q, &self.nu, &self.qdd, &load)?;
+            hybrid_solve(model, ws, &self.nu, &self.qdd, &wrench_b)?;
             self.effort.copy_from_slice(ws.fd_effort());
             ws
         } else {
-            let same =
-                |c: &[f64], v: &[f64]| c.iter().zip(v).all(|(a, b)| a.to_bits() == b.to_bits());
             if !(self.aba_valid && same(&self.aba_of.0, &self.q) && same(&self.aba_of.1, &self.nu))
             {
                 self.aba_valid = false;

@@ -1,7 +1,8 @@
 //! One step: the controllers at the step's start (jets, wheels, computed torque), held
 //! over `substeps` RK4 steps, then the evaluation at the step's end.
 
-use edm_dynamics::{JointState, evaluate};
+use edm_dynamics::JointState;
+use edm_dynamics::wheel::wheel_torque;
 use nalgebra::{Rotation3, Vector3};
 
 use super::{Simulator, normalise_quaternion, quat_of};
@@ -89,7 +90,7 @@ impl Simulator {
                     &mut self.cmd_qd,
                     &mut self.cmd_qdd,
                 );
-                evaluate(
+                wheel_torque(
                     &self.model,
                     &mut self.ff_ws,
                     JointState {
