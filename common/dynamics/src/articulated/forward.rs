@@ -27,8 +27,8 @@ use multiversion::multiversion;
 use nalgebra::{Matrix3, Vector6};
 
 use super::spatial6::{
-    cholesky6, cholesky6_solve, cross_force, cross_motion, rigid_add, rigid_matrix, rigid_mul,
-    twist6,
+    add_assign6, cholesky6, cholesky6_solve, cross_force, cross_motion, rigid_add, rigid_matrix,
+    rigid_mul, twist6,
 };
 use super::{BaseLoad, check_nu, wrench6};
 use crate::error::{KernelError, check_vector};
@@ -155,7 +155,7 @@ fn articulate_dispatch(
         fd.iac[i] = ia * fd.c[i];
         fd.u[j] = u;
         fd.d_inv[j] = d_inv;
-        fd.ia[p] += ia;
+        add_assign6(&mut fd.ia[p], &ia);
     }
     fd.base_factor = cholesky6(&fd.ia[0])
         .ok_or(KernelError::ArticulatedInertiaNotPositiveDefinite { body: 0 })?;

@@ -1,7 +1,7 @@
 //! Spatial algebra on 6-vectors for the articulated passes, linear-first (`[v; ω]` twists,
 //! `[f; n]` wrenches), all in one frame: the spacecraft frame at the instant of evaluation.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
 
 use crate::spatial::{SpatialInertia, Twist};
 
@@ -53,15 +53,26 @@ pub(crate) fn rigid_mul(i: &SpatialInertia, v: &Vector6<f64>) -> Vector6<f64> {
 /// The 6×6 matrix of a rigid-body inertia: `[[m 1, −[h]×], [[h]×, J]]`, `h = m c`.
 #[inline(always)]
 pub(crate) fn rigid_matrix(i: &SpatialInertia) -> Matrix6<f64> {
-    let h = &i.first_moment;
-    let hx = Matrix3::new(0.0, -h.z, h.y, h.z, 0.0, -h.x, -h.y, h.x, 0.0);
-    let mut m = Matrix6::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(Matrix3::identity() * i.mass));
-    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-hx));
-    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&hx);
-    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i.rot_origin);
-    m
+    let (h, m, j) = (&i.first_moment, i.mass, &i.rot_origin);
+    // Column-major: column c is the momentum of a unit twist component c.
+    #[rustfmt::skip]
+    let columns = [
+        m, 0.0, 0.0, 0.0, h.z, -h.y,
+        0.0, m, 0.0, -h.z, 0.0, h.x,
+        0.0, 0.0, m, h.y, -h.x, 0.0,
+        0.0, -h.z, h.y, j[(0, 0)], j[(1, 0)], j[(2, 0)],
+        h.z, 0.0, -h.x, j[(0, 1)], j[(1, 1)], j[(2, 1)],
+        -h.y, h.x, 0.0, j[(0, 2)], j[(1, 2)], j[(2, 2)],
+    ];
+    Matrix6::from_column_slice(&columns)
+}
+
+/// `a += b`, element by element (inlined; nalgebra's `+=` on 6×6 is an out-of-line call).
+#[inline(always)]
+pub(crate) fn add_assign6(a: &mut Matrix6<f64>, b: &Matrix6<f64>) {
+    for (x, y) in a.as_mut_slice().iter_mut().zip(b.as_slice()) {
+        *x += y;
+    }
 }
 
 /// The sum of two rigid-body inertias in one frame (a composite body).
@@ -134,6 +145,7 @@ mod tests {
 
     #[test]
     fn rigid_products_match_the_matrix_and_the_twist_algebra() {
+        use nalgebra::Matrix3;
         let i = SpatialInertia::from_com(
             3.0,
             &Vector3::new(0.2, -0.4, 1.1),
