@@ -6,8 +6,12 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use edm_dynamics::{
-    JointState, KernelError, Workspace, crba::mass_matrix, disturbance::disturbance_matrix,
-    evaluate, rnea::bias_forces,
+    JointState, KernelError, Workspace,
+    articulated::{BaseLoad, forward_dynamics, inverse_dynamics},
+    crba::mass_matrix,
+    disturbance::disturbance_matrix,
+    evaluate,
+    rnea::bias_forces,
 };
 use edm_model::Model;
 use serde_json::json;
@@ -17,7 +21,8 @@ use crate::Format;
 #[derive(Debug, Subcommand)]
 pub(crate) enum BenchCommand {
     /// Time the kernel: the per-cycle evaluation (A, B, Z2, SVD, null basis, wheel terms) and,
-    /// as stages to compare with other libraries, Z alone, the full H and the bias.
+    /// as stages to compare with other libraries, Z alone, the full H, the bias, the O(n)
+    /// forward dynamics (`aba`) and the hybrid inverse dynamics the simulator uses.
     ///
     /// For each stage: a warm-up, then each call timed separately on varying joint states
     /// (a smooth sweep, so branch predictors see realistic input); prints the median and the
@@ -60,7 +65,7 @@ pub(crate) fn run(command: BenchCommand) -> anyhow::Result<()> {
 }
 
 /// What `edm bench kernel` times, in this order.
-const STAGES: [(&str, &str); 4] = [
+const STAGES: [(&str, &str); 6] = [
     (
         "cycle",
         "evaluate: A, B, Z, SVD of Z2, rank, null basis, wheel terms",
@@ -71,6 +76,14 @@ const STAGES: [(&str, &str); 4] = [
     ),
     ("mass_matrix", "crba::mass_matrix: the full (6+n)x(6+n) H"),
     ("bias", "rnea::bias_forces: C(q, nu) nu, zero acceleration"),
+    (
+        "aba",
+        "articulated::forward_dynamics: nu_dot from (q, nu, tau), floating base, O(n)",
+    ),
+    (
+        "hybrid",
+        "articulated::inverse_dynamics: base acceleration and efforts from (q, nu, qdd)",
+    ),
 ];
 
 /// The median and tails of one stage's per-call times (ns).
@@ -112,6 +125,15 @@ fn time_stage(
         "cycle" => evaluate(model, ws, JointState { q, qd, qdd }),
         "z" => disturbance_matrix(model, ws, q),
         "mass_matrix" => mass_matrix(model, ws, q),
+        // The sweep's accelerations serve as efforts (N·m): any smooth input will do.
+        "aba" => {
+            nu[6..].copy_from_slice(qd);
+            forward_dynamics(model, ws, q, nu, qdd, &BaseLoad::NONE)
+        }
+        "hybrid" => {
+            nu[6..].copy_from_slice(qd);
+            inverse_dynamics(model, ws, q, nu, qdd, &BaseLoad::NONE)
+        }
         _ => {
             nu[6..].copy_from_slice(qd);
             bias_forces(model, ws, q, nu)

@@ -2,8 +2,10 @@
 //! for hardware that closes the loop around the disturbance service, and the instrument that
 //! turns arm paths into fuel numbers (Torres & Dubowsky, DESIGN.md §1 and §3).
 //!
-//! - [`plant`]: forward dynamics of spacecraft (6 DOF) + arm (n) + wheel rotors (m) from the
-//!   kernel's `H` and bias, with the derivation of the wheel terms;
+//! - [`plant`]: forward dynamics of spacecraft (6 DOF) + arm (n) + wheel rotors (m), with the
+//!   derivation of the wheel terms; solved in O(n) per RK4 stage (the kernel's articulated-body
+//!   and hybrid dynamics) or, as the reference, from the kernel's `H` and bias
+//!   (`integrator.dynamics`);
 //! - [`simulator`]: the stepping API ([`Simulator`]): fixed-step RK4, inputs held over a step,
 //!   no allocation per step;
 //! - [`control`]: reaction jets (PD, limits, minimum impulse, fuel), reaction wheels

@@ -49,6 +49,13 @@
 //!
 //! # Tracking
 //! `τ` is given; the whole `(6+n)` system is solved for `[a_b; q̈]`.
+//!
+//! # How the equations are solved
+//! `plant::articulated` (the default, `integrator.dynamics = "articulated"`): the kernel's O(n)
+//! passes with the rotor terms as the spacecraft's load — the articulated-body algorithm
+//! for given efforts, the floating-base hybrid inverse dynamics for a prescribed `q̈`.
+//! `plant::mass_matrix` (`"mass_matrix"`, the reference): build `H` and `C ν`, factor, as written
+//! above. The two agree to ≈ κ(H) ε per evaluation (`tests/articulated_crosscheck.rs`).
 
 mod articulated;
 mod mass_matrix;

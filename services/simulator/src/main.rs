@@ -19,6 +19,11 @@ use edm_simulator::{
 /// for it (deterministic; see the crate README for the protocol); --mode realtime steps paced
 /// by the wall clock and reports its lag. It runs until SIGINT or SIGTERM, then exits 0 with
 /// its shared memory removed; bad commands are rejected, counted and reported as events.
+/// Each step (integrator.step_s, 1 ms by default) runs the controllers — jets, wheels and the
+/// tracking arm's computed torque — once, on the state at its start, and holds their outputs
+/// over its RK4 stages, as a digital controller at the step rate does; every RK4 stage solves
+/// the dynamics in O(n) (integrator.dynamics = "articulated"; "mass_matrix" builds H and
+/// factors, the reference).
 /// iceoryx2 settings come from the built-in copy of configs/iceoryx2.toml unless
 /// EDM_IPC_CONFIG names a file; EDM_IPC_PREFIX and EDM_IPC_ROOT (or --ipc-prefix,
 /// --ipc-root) isolate a set of processes. Logging: RUST_LOG (default info).
@@ -45,7 +50,7 @@ struct Args {
     /// Override wheels.attitude_feedback (the simulator's attitude PD on the wheels).
     #[arg(long, value_enum)]
     feedback: Option<OnOff>,
-    /// Override arm.mode.
+    /// Override arm.mode (tracking: computed torque evaluated once per step, held over it).
     #[arg(long, value_enum)]
     arm: Option<ArmArg>,
     /// Override wheels.cluster: a built-in cluster (three_orthogonal, pyramid4) or a file of

@@ -2,6 +2,12 @@
 //! `q̈* = q̈_d + k_d (q̇_d − q̇) + k_p (q_d − q)` is imposed through the full floating-base
 //! dynamics (the efforts that produce exactly `q̈*` with the spacecraft free to react), so the
 //! joint error obeys `ë + k_d ė + k_p e = 0` up to the hold over a step and the effort limits.
+//!
+//! The controller runs at the step rate: once per step, on the state at the step's start
+//! (the hybrid dynamics at that state give the efforts), and its efforts are held over the
+//! step's RK4 stages, as a real 1 kHz joint controller's are. Re-evaluating it at every
+//! stage would model a continuous-time controller that no flight computer runs, and would
+//! cost a second dynamics solve per stage.
 
 use edm_model::Model;
 
