@@ -4,7 +4,8 @@
 #![allow(clippy::unwrap_used)]
 
 use edm_dynamics::articulated::{
-    BaseLoad, accelerations, articulate, forward_dynamics, inverse_dynamics,
+    BaseLoad, accelerations, articulate, forward_dynamics, hybrid_prepare, hybrid_solve,
+    inverse_dynamics,
 };
 use edm_dynamics::crba::mass_matrix;
 use edm_dynamics::rnea::bias_forces;
@@ -173,6 +174,49 @@ fn a_second_load_at_the_same_state_reuses_the_articulated_inertias() {
         forward_dynamics(&model, &mut fresh, &q, &nu, &tau, &l).unwrap();
         assert_eq!(ws.fd_nu_dot(), fresh.fd_nu_dot());
     }
+}
+
+#[test]
+fn hybrid_solves_at_one_q_reuse_its_prepared_inertias() {
+    let model = shipped_model("dual_arm");
+    let n = model.dof();
+    let (mut ws, mut fresh) = (Workspace::new(&model), Workspace::new(&model));
+    let mut r = rng(78);
+    let q = random_q(&model, &mut r);
+    let first = load(&mut r, true);
+    assert_eq!(
+        hybrid_solve(
+            &model,
+            &mut ws,
+            &vec![0.0; 6 + n],
+            &vec![0.0; n],
+            &first.wrench_b
+        ),
+        Err(KernelError::NotPrepared)
+    );
+    hybrid_prepare(&model, &mut ws, &q, &first.removed_inertia_b).unwrap();
+    for _ in 0..5 {
+        let nu = random_vector(6 + n, &mut r, 1.0);
+        let qdd = random_vector(n, &mut r, 2.0);
+        let mut l = load(&mut r, true);
+        l.removed_inertia_b = first.removed_inertia_b;
+        hybrid_solve(&model, &mut ws, &nu, &qdd, &l.wrench_b).unwrap();
+        inverse_dynamics(&model, &mut fresh, &q, &nu, &qdd, &l).unwrap();
+        assert_eq!(ws.fd_nu_dot(), fresh.fd_nu_dot());
+        assert_eq!(ws.fd_effort(), fresh.fd_effort());
+    }
+    // Articulating the workspace invalidates what was prepared.
+    articulate(&model, &mut ws, &q, &vec![0.0; 6 + n], &Matrix3::zeros()).unwrap();
+    assert_eq!(
+        hybrid_solve(
+            &model,
+            &mut ws,
+            &vec![0.0; 6 + n],
+            &vec![0.0; n],
+            &first.wrench_b
+        ),
+        Err(KernelError::NotPrepared)
+    );
 }
 
 #[test]
