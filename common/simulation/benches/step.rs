@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
 use edm_numeric::{Profile, ProfiledPath};
-use edm_simulation::{ArmMode, ControlMode, SimConfig, Simulator};
+use edm_simulation::{ArmMode, ControlMode, Dynamics, SimConfig, Simulator};
 
 const MODEL: &str = "arm7_large_spacecraft";
 
@@ -32,6 +32,10 @@ fn simulator(mode: ControlMode, arm: ArmMode) -> Simulator {
     let mut c = SimConfig::default();
     c.control.mode = mode;
     c.arm.mode = arm;
+    // `EDM_SIM_DYNAMICS=mass_matrix` times the reference path instead (the same harness).
+    if std::env::var("EDM_SIM_DYNAMICS").as_deref() == Ok("mass_matrix") {
+        c.integrator.dynamics = Dynamics::MassMatrix;
+    }
     Simulator::with_trajectory(model, &c, path.into()).unwrap()
 }
 
