@@ -10,7 +10,7 @@
 //! first stage reuses the end evaluation's, and a prescribed step's mid-point stages share
 //! one `H`, as do its last stage and the end evaluation.
 //!
-//! The kernel feedforward is `u = G⁺ τ_w,b` with `τ_w,b` from `edm_dynamics::evaluate` on the
+//! The kernel feedforward is `u = G⁺ τ_w,b` with `τ_w,b` from `edm_dynamics::wheel::wheel_torque` on the
 //! commanded `(q, q̇, q̈)` at the middle of the step, `t + Δt/2`: the held torque's impulse
 //! over the step then matches the continuous one to O(Δt³) instead of O(Δt²). With jets
 //! holding the position (`wheels+jets`), the moment of their force about the system centre of
@@ -91,7 +91,7 @@ impl Simulator {
         let (wheels, rotors) = setup::wheels(config)?;
         let m = rotors.len();
         let jets = setup::jets(config);
-        let plant = Plant::new(&model, rotors);
+        let plant = Plant::new(&model, rotors, config.integrator.dynamics);
         let x = setup::initial_state(config, plant.layout)?;
         let attitude_ref = quat_of(&x);
         let len = x.len();
