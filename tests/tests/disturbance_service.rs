@@ -344,8 +344,21 @@ fn bad_inputs_are_rejected_counted_and_never_published() {
 
 #[test]
 fn a_killed_commander_is_reported_and_a_new_one_resumes() {
-    let mut p = Pipeline::new("commander");
-    let svc = start_service(&mut p, &config(&big_wheels()));
+    killed_commander_reported_and_replaced("commander", &config(&big_wheels()));
+}
+
+/// The same in on-command mode, where the loop itself drains the command listener after each
+/// cycle (the commander's death notification must still reach the housekeeping).
+#[test]
+fn on_command_a_killed_commander_is_reported_and_a_new_one_resumes() {
+    let text = config(&big_wheels()).replace("mode = \"timer\"", "mode = \"on-command\"");
+    assert!(text.contains("on-command"));
+    killed_commander_reported_and_replaced("oncmd", &text);
+}
+
+fn killed_commander_reported_and_replaced(name: &str, config_text: &str) {
+    let mut p = Pipeline::new(name);
+    let svc = start_service(&mut p, config_text);
     let node = p.node("test");
     let io = ports(&node, &p.prefix);
     wait_ready(&io.health);

@@ -22,7 +22,9 @@ use edm_msgs::{
     DisturbanceReport, Event, EventCode, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
     SaturationWarning, Severity, WheelCommand, WheelTelemetry,
 };
-use edm_os::{HybridTimer, PeriodicTimer, TimerError, now_ns, thread_cpu_ns};
+use edm_os::{
+    HybridTimer, PeriodicTimer, TimerError, Woke, now_ns, raw_fd, thread_cpu_ns, wait_readable,
+};
 use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 
 use crate::config::{LoopMode, ServiceConfig, WaitStrategy};
@@ -45,6 +47,10 @@ pub enum ServiceError {
     Receive(#[from] StreamReceiveError),
     #[error("publishing")]
     Publish(#[from] PublishError),
+    #[error("waiting for a command")]
+    Wait(#[from] edm_os::WaitError),
+    #[error("the shutdown wake-up")]
+    Shutdown(#[from] edm_ipc::ShutdownError),
     #[error("answering a model-info query")]
     Serve(#[from] RpcServeError),
     #[error("making the loop real-time")]
@@ -156,7 +162,11 @@ impl Loop<'_> {
             return Ok(false);
         }
         self.next_housekeeping_ns = now + self.config.loop_settings.housekeeping_interval_ns;
-        let wake = commands.drain_wakeups()?;
+        let fresh = commands.drain_wakeups()?;
+        // Everything drained since the last housekeeping, by this drain or by the loop (the
+        // on-command loop drains after each cycle): a commander's death or departure is in
+        // the tally whoever drained it.
+        let wake = commands.take_wakeups();
         let dead = self.shell.peers_died(wake.publishers_dead);
         if dead > 0 {
             self.cycle.push_event(
@@ -184,7 +194,7 @@ impl Loop<'_> {
             self.next_health_ns = now + self.config.loop_settings.health_period_ns;
             self.ports.health.publish(*self.cycle.health(now))?;
         }
-        Ok(wake.samples > 0)
+        Ok(fresh.samples > 0)
     }
 }
 
@@ -460,61 +470,55 @@ fn timer_hybrid(
     Ok(())
 }
 
-/// On-command mode: compute when a command arrives; a housekeeping timer keeps health,
-/// queries and the stale check going when none do.
+/// On-command mode: compute when a command arrives.
+///
+/// The loop sleeps in one `ppoll` on the command listener and the shutdown eventfd, with the
+/// next housekeeping (health, queries, the stale check) as its timeout — not in a WaitSet:
+/// iceoryx2 0.10's `wait_and_process_once` allocates and keeps books on every wake-up
+/// (BENCHMARKS.md §2, §3b), and a housekeeping timerfd would be one more descriptor to read.
+/// On a wake-up it computes and publishes first and drains the listener afterwards, off the
+/// command → report path; a command published between the cycle's read of the queue and the
+/// drain lost its wake-up to the drain, so the queue is looked at once more after it.
 fn on_command(
     state: &mut Loop<'_>,
-    commands_in: &StreamSubscriber<JointCommand>,
+    commands: &StreamSubscriber<JointCommand>,
 ) -> Result<(), ServiceError> {
-    let housekeeping = PeriodicTimer::new(state.config.loop_settings.housekeeping_interval_ns)?;
-    let waitset = LoopWaitSet::new()?;
-    let commands = waitset.attach(commands_in)?;
-    let tick = waitset.attach(&housekeeping)?;
-    let _stop = waitset.attach_shutdown()?;
-    let mut failure = None;
-    let mut last_step = now_ns();
+    let shutdown_fd = raw_fd(edm_ipc::shutdown_waker()?);
+    let command_fd = raw_fd(commands);
     let stale_ns = state.config.loop_settings.stale_timeout_ns;
-    while !shutdown_requested() && failure.is_none() {
-        let waited = waitset.wait(|id| {
-            let mut outcome = Ok(());
-            if id.has_event_from(&commands) {
-                outcome = commands_in
-                    .drain_wakeups()
-                    .map_err(ServiceError::from)
-                    .and_then(|_| {
-                        last_step = now_ns();
-                        state.run_cycle(commands_in, 0).map(|_| ())
-                    });
+    let mut last_step = now_ns();
+    while !shutdown_requested() {
+        let timeout = state.next_housekeeping_ns.saturating_sub(now_ns()).max(1_000);
+        let woke = wait_readable(&[command_fd, shutdown_fd], Some(timeout))?;
+        if woke == Woke::Interrupted {
+            continue;
+        }
+        if woke == Woke::Ready {
+            if commands.has_samples()? {
+                last_step = now_ns();
+                state.run_cycle(commands, 0)?;
             }
-            if outcome.is_ok() && id.has_event_from(&tick) {
-                outcome = housekeeping
-                    .read()
-                    .map_err(ServiceError::from)
-                    .and_then(|_| {
-                        let now = now_ns();
-                        // No command for a stale timeout: step once so the safe output goes out.
-                        if now.saturating_sub(last_step) > stale_ns {
-                            last_step = now;
-                            state.run_cycle(commands_in, 0)?;
-                        }
-                        if state.housekeeping(commands_in, now)? {
-                            last_step = now_ns();
-                            state.run_cycle(commands_in, 0)?;
-                        }
-                        Ok(())
-                    });
+            // Readable also for wake-ups without a sample (a commander gone): drained either
+            // way, or the next ppoll returns at once; housekeeping reads the tally.
+            commands.drain_wakeups()?;
+            if commands.has_samples()? {
+                last_step = now_ns();
+                state.run_cycle(commands, 0)?;
             }
-            match outcome {
-                Ok(()) => CallbackProgression::Continue,
-                Err(e) => {
-                    failure = Some(e);
-                    CallbackProgression::Stop
-                }
-            }
-        });
-        waited?;
+        }
+        let now = now_ns();
+        // No command for a stale timeout: step once so the safe output goes out.
+        if now.saturating_sub(last_step) > stale_ns {
+            last_step = now;
+            state.run_cycle(commands, 0)?;
+        }
+        state.housekeeping(commands, now)?;
+        if commands.has_samples()? {
+            last_step = now_ns();
+            state.run_cycle(commands, 0)?;
+        }
     }
-    failure.map_or(Ok(()), Err)
+    Ok(())
 }
 
 /// Busy-poll mode: spin on the command stream; compute as soon as one is there.

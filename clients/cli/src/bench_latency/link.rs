@@ -45,12 +45,16 @@ pub(crate) trait Link {
 }
 
 /// iceoryx2: publish the command (loan, write, send, notify); in event mode wait on the
-/// report stream's listener (ppoll), drain it and read the queue, in poll mode spin on the
-/// queue (no syscall).
+/// report stream's listener (ppoll) and read the queue, in poll mode spin on the queue (no
+/// syscall). The listener is drained *after* a wake-up whose report was not there yet, or
+/// on the next call — not between the wake-up and the read, where its system call would
+/// add to every sample.
 pub(crate) struct IceoryxLink {
     pub commands: StreamPublisher<JointCommand>,
     pub reports: StreamSubscriber<DisturbanceReport>,
     pub mode: Mode,
+    /// The listener woke and was not drained yet (its notification is still readable).
+    pub undrained: bool,
 }
 
 impl std::fmt::Debug for IceoryxLink {
@@ -89,13 +93,19 @@ impl Link for IceoryxLink {
             }
             match self.mode {
                 Mode::Poll => std::hint::spin_loop(),
+                // A readable listener would end the next ppoll at once: drain it, then read
+                // the queue again (a report that came in before the drain lost its wake-up).
+                Mode::Event if self.undrained => {
+                    self.reports.drain_wakeups()?;
+                    self.undrained = false;
+                }
                 Mode::Event => {
                     if wait_readable(&[fd], Some(deadline_ns - now))? == Woke::Interrupted
                         && edm_ipc::shutdown_requested()
                     {
                         return Ok(None);
                     }
-                    self.reports.drain_wakeups()?;
+                    self.undrained = true;
                 }
             }
         }

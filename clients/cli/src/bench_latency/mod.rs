@@ -266,6 +266,7 @@ fn iceoryx2(
         commands: bus.publisher::<JointCommand>()?,
         reports: bus.subscriber()?,
         mode: args.mode,
+        undrained: false,
     };
     // Let the service see the new commander before the first command.
     std::thread::sleep(Duration::from_millis(50));
