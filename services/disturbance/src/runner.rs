@@ -488,7 +488,10 @@ fn on_command(
     let stale_ns = state.config.loop_settings.stale_timeout_ns;
     let mut last_step = now_ns();
     while !shutdown_requested() {
-        let timeout = state.next_housekeeping_ns.saturating_sub(now_ns()).max(1_000);
+        let timeout = state
+            .next_housekeeping_ns
+            .saturating_sub(now_ns())
+            .max(1_000);
         let woke = wait_readable(&[command_fd, shutdown_fd], Some(timeout))?;
         if woke == Woke::Interrupted {
             continue;
