@@ -16,3 +16,8 @@ cargo test --workspace --locked
 echo "== Python client tests against the real binaries (creates target/venv)"
 cargo build --workspace --bins --locked
 EDM_BIN_DIR="$PWD/target/debug" tools/python-tests.sh
+
+echo "== edm-link: the pipeline across two iceoryx2 domains over Zenoh (services/link, its own workspace)"
+# It builds into this workspace's target directory (services/link/.cargo) and starts the
+# binaries built above; a cold build of its Zenoh stack takes ≈ 10 minutes on 2 cores.
+(cd services/link && cargo test --locked)
