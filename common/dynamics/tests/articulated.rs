@@ -102,14 +102,61 @@ fn relative(a: &[f64], b: &[f64]) -> f64 {
     diff / scale.max(1e-300)
 }
 
+/// The worst agreement of a model's solves with the `H`-based solve, over its random states.
+#[derive(Debug, Default)]
+struct Agreement {
+    /// Worst relative difference of ν̇.
+    worst: f64,
+    /// Worst relative difference over its tolerance (≤ 1 passes).
+    worst_excess: f64,
+    /// Worst backward error of ν̇ in `H`'s equations.
+    worst_backward: f64,
+    kappa_max: f64,
+}
+
+impl Agreement {
+    /// Compares `nu_dot` with the solve of `h ν̇ = rhs`.
+    fn add(&mut self, h: &DMatrix<f64>, nu_dot: &[f64], rhs: &DVector<f64>) {
+        let expected = h.clone().cholesky().unwrap().solve(rhs);
+        let rel = relative(nu_dot, expected.as_slice());
+        self.worst = self.worst.max(rel);
+        let kappa = condition(h);
+        self.kappa_max = self.kappa_max.max(kappa);
+        self.worst_excess = self.worst_excess.max(rel / tolerance(kappa));
+        self.worst_backward = self.worst_backward.max(backward_error(h, nu_dot, rhs));
+    }
+
+    /// Prints the figures (`what` names the comparison) and asserts the tolerances.
+    fn check(&self, model: &Model, what: &str) {
+        let Agreement {
+            worst,
+            worst_excess,
+            worst_backward,
+            kappa_max,
+        } = *self;
+        println!(
+            "{}: n = {}, worst relative {what} = {worst:.2e} ({worst_excess:.2} of the \
+             tolerance; κ(H) ≤ {kappa_max:.1e}), worst backward error of ν̇ in H's equations \
+             {worst_backward:.1e}",
+            model.name(),
+            model.dof()
+        );
+        assert!(worst_excess <= 1.0, "{}: {worst:e}", model.name());
+        assert!(
+            worst_backward <= 1e-15,
+            "{}: {worst_backward:e}",
+            model.name()
+        );
+    }
+}
+
 #[test]
 fn forward_dynamics_equals_the_mass_matrix_solve() {
     for model in models() {
         let n = model.dof();
         let (mut ws, mut reference_ws) = (Workspace::new(&model), Workspace::new(&model));
         let mut r = rng(1300 + n as u64);
-        let (mut worst, mut worst_excess, mut worst_backward) = (0.0_f64, 0.0_f64, 0.0_f64);
-        let mut kappa_max = 0.0_f64;
+        let mut agreement = Agreement::default();
         for case in 0..200 {
             let q = random_q(&model, &mut r);
             let nu = random_vector(6 + n, &mut r, 1.0);
@@ -117,13 +164,7 @@ fn forward_dynamics_equals_the_mass_matrix_solve() {
             let load = load(&mut r, case % 2 == 1);
             forward_dynamics(&model, &mut ws, &q, &nu, &tau, &load).unwrap();
             let (h, rhs) = reference(&model, &mut reference_ws, &q, &nu, &tau, &load);
-            let expected = h.clone().cholesky().unwrap().solve(&rhs);
-            let rel = relative(ws.fd_nu_dot(), expected.as_slice());
-            worst = worst.max(rel);
-            let kappa = condition(&h);
-            kappa_max = kappa_max.max(kappa);
-            worst_excess = worst_excess.max(rel / tolerance(kappa));
-            worst_backward = worst_backward.max(backward_error(&h, ws.fd_nu_dot(), &rhs));
+            agreement.add(&h, ws.fd_nu_dot(), &rhs);
             // The momentum and energy it reports are H's.
             let nu_v = DVector::from_column_slice(&nu);
             let hv = reference_ws.mass_matrix() * &nu_v;
@@ -141,18 +182,7 @@ fn forward_dynamics_equals_the_mass_matrix_solve() {
             let b6 = [b.f.x, b.f.y, b.f.z, b.n.x, b.n.y, b.n.z];
             assert!(relative(&b6, a.as_slice()) < 1e-13);
         }
-        println!(
-            "{}: n = {n}, worst relative |ν̇ − ν̇_H| = {worst:.2e} ({worst_excess:.2} of the \
-             tolerance; κ(H) ≤ {kappa_max:.1e}), worst backward error of ν̇ in H's equations \
-             {worst_backward:.1e}",
-            model.name()
-        );
-        assert!(worst_excess <= 1.0, "{}: {worst:e}", model.name());
-        assert!(
-            worst_backward <= 1e-15,
-            "{}: {worst_backward:e}",
-            model.name()
-        );
+        agreement.check(&model, "|ν̇ − ν̇_H|");
     }
 }
 
@@ -225,8 +255,7 @@ fn inverse_dynamics_equals_the_mass_matrix_rows() {
         let n = model.dof();
         let (mut ws, mut reference_ws) = (Workspace::new(&model), Workspace::new(&model));
         let mut r = rng(2600 + n as u64);
-        let (mut worst, mut worst_excess, mut worst_backward) = (0.0_f64, 0.0_f64, 0.0_f64);
-        let mut kappa_max = 0.0_f64;
+        let mut agreement = Agreement::default();
         for case in 0..200 {
             let q = random_q(&model, &mut r);
             let nu = random_vector(6 + n, &mut r, 1.0);
@@ -237,25 +266,9 @@ fn inverse_dynamics_equals_the_mass_matrix_rows() {
             // Round trip: the efforts found, fed to the H-based forward dynamics, give qdd
             // and the same spacecraft acceleration.
             let (h, rhs) = reference(&model, &mut reference_ws, &q, &nu, ws.fd_effort(), &load);
-            let expected = h.clone().cholesky().unwrap().solve(&rhs);
-            let rel = relative(ws.fd_nu_dot(), expected.as_slice());
-            worst = worst.max(rel);
-            let kappa = condition(&h);
-            kappa_max = kappa_max.max(kappa);
-            worst_excess = worst_excess.max(rel / tolerance(kappa));
-            worst_backward = worst_backward.max(backward_error(&h, ws.fd_nu_dot(), &rhs));
+            agreement.add(&h, ws.fd_nu_dot(), &rhs);
         }
-        println!(
-            "{}: n = {n}, worst relative round trip = {worst:.2e} ({worst_excess:.2} of the \
-             tolerance; κ(H) ≤ {kappa_max:.1e}), worst backward error {worst_backward:.1e}",
-            model.name()
-        );
-        assert!(worst_excess <= 1.0, "{}: {worst:e}", model.name());
-        assert!(
-            worst_backward <= 1e-15,
-            "{}: {worst_backward:e}",
-            model.name()
-        );
+        agreement.check(&model, "round trip");
     }
 }
 

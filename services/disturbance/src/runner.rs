@@ -478,7 +478,8 @@ fn timer_hybrid(
 /// (BENCHMARKS.md §2, §3b), and a housekeeping timerfd would be one more descriptor to read.
 /// On a wake-up it computes and publishes first and drains the listener afterwards, off the
 /// command → report path; a command published between the cycle's read of the queue and the
-/// drain lost its wake-up to the drain, so the queue is looked at once more after it.
+/// drain lost its wake-up to the drain, so the queue is looked at once more before the next
+/// wait.
 fn on_command(
     state: &mut Loop<'_>,
     commands: &StreamSubscriber<JointCommand>,
@@ -504,10 +505,6 @@ fn on_command(
             // Readable also for wake-ups without a sample (a commander gone): drained either
             // way, or the next ppoll returns at once; housekeeping reads the tally.
             commands.drain_wakeups()?;
-            if commands.has_samples()? {
-                last_step = now_ns();
-                state.run_cycle(commands, 0)?;
-            }
         }
         let now = now_ns();
         // No command for a stale timeout: step once so the safe output goes out.
@@ -516,6 +513,7 @@ fn on_command(
             state.run_cycle(commands, 0)?;
         }
         state.housekeeping(commands, now)?;
+        // A command whose wake-up a drain took (the loop's above or the housekeeping's).
         if commands.has_samples()? {
             last_step = now_ns();
             state.run_cycle(commands, 0)?;
