@@ -72,12 +72,17 @@ fn a_timer_closed_behind_the_loop_is_replaced_and_the_loop_goes_on() {
         String::from_utf8_lossy(&out.stderr)
     );
 
+    // The newest health once gdb has let go was published before the close (or at it): the
+    // loop cannot count 200 cycles past it without a timer, so the health that does was
+    // published after the watchdog replaced the timer. (`before` is older: gdb takes long
+    // enough to start that the loop may count hundreds of cycles before the close.)
+    let at_close = latest(&mut last).unwrap();
     assert!(
         wait_until(30 * SECOND, || {
-            latest(&mut last).is_some_and(|h| h.cycles > before.cycles + 200)
+            latest(&mut last).is_some_and(|h| h.cycles > at_close.cycles + 200)
         }),
         "the loop did not go on after its timer was closed ({} cycles); stderr:\n{}",
-        before.cycles,
+        at_close.cycles,
         p.process(svc).stderr()
     );
     let after = last.unwrap();
