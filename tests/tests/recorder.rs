@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use edm_bus::Bus;
 use edm_integration_tests::{Pipeline, wait_until};
+use edm_ipc::iceoryx2::prelude::{PortFactory, ServiceName};
 use edm_msgs::{DisturbanceReport, JointCommand};
 use edm_recording::Recording;
 
@@ -71,6 +72,20 @@ fn the_writer_is_idle_class_and_sigterm_drains_the_spool_losing_nothing() {
         "edm-record did not subscribe; stderr:\n{}",
         p.process(rec).stderr()
     );
+
+    // It reads on its own timer through subscribers without listeners: no publish of the
+    // pipeline notifies it (this test's publishers have notifiers only).
+    for stream in [commands.name(), reports.name()] {
+        let listeners = node
+            .node()
+            .service_builder(&ServiceName::new(stream).unwrap())
+            .event()
+            .open()
+            .unwrap()
+            .dynamic_config()
+            .number_of_listeners();
+        assert_eq!(listeners, 0, "listeners on {stream}");
+    }
 
     // The writer thread ("edm-record-writer", cut to 15 bytes) is SCHED_IDLE; the
     // receiving thread is not.

@@ -9,8 +9,8 @@ use core::fmt::Debug;
 use core::time::Duration;
 
 use edm_ipc::{
-    IpcNode, RpcClient, RpcCreateError, RpcServer, RpcSettings, StreamCreateError, StreamPublisher,
-    StreamSettings, StreamSubscriber, ZeroCopySend,
+    IpcNode, PolledSubscriber, RpcClient, RpcCreateError, RpcServer, RpcSettings,
+    StreamCreateError, StreamPublisher, StreamSettings, StreamSubscriber, ZeroCopySend,
 };
 use edm_msgs::{
     DisturbanceReport, Event, Health, JointCommand, ModelInfoRequest, ModelInfoResponse,
@@ -204,12 +204,13 @@ impl<'n> Bus<'n> {
     }
 
     /// A subscriber of `T` that queues the deepest queue its stream allows
-    /// ([`StreamSettings::max_buffer`]): for a recorder, which must not miss samples while it
-    /// is not scheduled for a few periods.
-    pub fn deep_subscriber<T: Message>(&self) -> Result<StreamSubscriber<T>, BusError> {
+    /// ([`StreamSettings::max_buffer`]) and has no listener: for a recorder, which reads on
+    /// its own timer, must not miss samples while it is not scheduled for a few periods, and
+    /// must not cost the producer a wake-up per publish.
+    pub fn deep_subscriber<T: Message>(&self) -> Result<PolledSubscriber<T>, BusError> {
         let name = self.topics.name(T::TOPIC);
         let settings = T::stream_settings();
-        StreamSubscriber::create_with_buffer(self.node, &name, &settings, settings.max_buffer)
+        PolledSubscriber::create_with_buffer(self.node, &name, &settings, settings.max_buffer)
             .map_err(|source| BusError::Stream {
                 topic: name,
                 source,

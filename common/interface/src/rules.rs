@@ -171,7 +171,10 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
                  name and pattern). After sending a sample, notify it with event id {sample_id}. \
                  In on-command mode the disturbance service computes only when woken: a command \
                  on {command} sent without the notification waits until the stale step, up to \
-                 the stale timeout ({}). Consumers may sleep on the event service's listener.",
+                 the stale timeout ({}). Consumers may sleep on the event service's listener; \
+                 a consumer that reads on its own timer should create no listener (the \
+                 recorder does not): every listener the producer finds drained costs its \
+                 publish a system call.",
                 ms(t.stale_timeout_ns)
             ),
         ),

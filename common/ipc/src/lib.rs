@@ -104,8 +104,9 @@ pub use shutdown::{
     shutdown_waker,
 };
 pub use stream::{
-    PublishError, Published, SAFE_OVERFLOW, SUBSCRIBER_MAX_BORROWED_SAMPLES, StreamCreateError,
-    StreamPublisher, StreamReceiveError, StreamSettings, StreamSubscriber, Wakeups,
+    PolledSubscriber, PublishError, Published, SAFE_OVERFLOW, SUBSCRIBER_MAX_BORROWED_SAMPLES,
+    StreamCreateError, StreamPublisher, StreamReceiveError, StreamSettings, StreamSubscriber,
+    Wakeups,
 };
 pub use waitset::new_waitset;
 

@@ -464,19 +464,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
                 name: name.to_owned(),
                 source,
             })?;
-        let subscriber = services
-            .pubsub
-            .subscriber_builder()
-            .buffer_size(
-                buffer
-                    .min(services.pubsub.static_config().subscriber_max_buffer_size())
-                    .max(1),
-            )
-            .create()
-            .map_err(|source| StreamCreateError::Subscriber {
-                name: name.to_owned(),
-                source,
-            })?;
+        let subscriber = subscribe(&services, name, buffer)?;
         Ok(Self {
             subscriber,
             listener,
@@ -602,17 +590,8 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
 
     /// Calls `read` on every queued sample, oldest first, without draining the wake-ups;
     /// returns how many there were.
-    pub fn poll_all<F: FnMut(&T)>(&self, mut read: F) -> Result<usize, StreamReceiveError> {
-        let mut count = 0;
-        while let Some(sample) = self
-            .subscriber
-            .receive()
-            .map_err(StreamReceiveError::Receive)?
-        {
-            read(sample.payload());
-            count += 1;
-        }
-        Ok(count)
+    pub fn poll_all<F: FnMut(&T)>(&self, read: F) -> Result<usize, StreamReceiveError> {
+        poll_all(&self.subscriber, read)
     }
 
     /// True when samples are queued (does not drain anything).
@@ -626,6 +605,85 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
     pub fn publisher_count(&self) -> usize {
         self.services.pubsub.dynamic_config().number_of_publishers()
     }
+}
+
+/// A subscriber **without a listener**, for consumers that read on their own clock (a
+/// recorder's periodic take): no publisher ever notifies it, so it adds no wake-up system
+/// call to the producer's publish — a [`StreamSubscriber`] that is drained now and then
+/// costs the producer one each time it was drained. It still adds one queue to every
+/// send, and it cannot be attached to a `WaitSet`.
+#[derive(Debug)]
+pub struct PolledSubscriber<T: Debug + ZeroCopySend + 'static> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    services: Services<T>,
+}
+
+impl<T: Debug + ZeroCopySend + 'static> PolledSubscriber<T> {
+    /// Opens or creates stream `name` and a subscriber on it (no listener), queueing
+    /// `buffer` samples: at most the service's `subscriber_max_buffer_size`, at least one.
+    pub fn create_with_buffer(
+        node: &IpcNode,
+        name: &str,
+        settings: &StreamSettings,
+        buffer: usize,
+    ) -> Result<Self, StreamCreateError> {
+        let services = Services::<T>::open_or_create(node, name, settings, StreamEnd::Subscriber)?;
+        let subscriber = subscribe(&services, name, buffer)?;
+        Ok(Self {
+            subscriber,
+            services,
+        })
+    }
+
+    /// The stream name.
+    pub fn name(&self) -> &str {
+        self.services.name.as_str()
+    }
+
+    /// Calls `read` on every queued sample, oldest first; returns how many there were.
+    pub fn poll_all<F: FnMut(&T)>(&self, read: F) -> Result<usize, StreamReceiveError> {
+        poll_all(&self.subscriber, read)
+    }
+
+    /// Publishers currently connected to the stream (0: the producer is gone).
+    pub fn publisher_count(&self) -> usize {
+        self.services.pubsub.dynamic_config().number_of_publishers()
+    }
+}
+
+/// A subscriber of `services` queueing `buffer` samples: at most the service's
+/// `subscriber_max_buffer_size`, at least one.
+fn subscribe<T: Debug + ZeroCopySend + 'static>(
+    services: &Services<T>,
+    name: &str,
+    buffer: usize,
+) -> Result<Subscriber<Ipc, T, ()>, StreamCreateError> {
+    services
+        .pubsub
+        .subscriber_builder()
+        .buffer_size(
+            buffer
+                .min(services.pubsub.static_config().subscriber_max_buffer_size())
+                .max(1),
+        )
+        .create()
+        .map_err(|source| StreamCreateError::Subscriber {
+            name: name.to_owned(),
+            source,
+        })
+}
+
+/// Calls `read` on every sample queued at `subscriber`, oldest first; returns how many.
+fn poll_all<T: Debug + ZeroCopySend + 'static, F: FnMut(&T)>(
+    subscriber: &Subscriber<Ipc, T, ()>,
+    mut read: F,
+) -> Result<usize, StreamReceiveError> {
+    let mut count = 0;
+    while let Some(sample) = subscriber.receive().map_err(StreamReceiveError::Receive)? {
+        read(sample.payload());
+        count += 1;
+    }
+    Ok(count)
 }
 
 impl<T: Debug + ZeroCopySend + 'static> FileDescriptorBased for StreamSubscriber<T> {

@@ -8,12 +8,12 @@
 mod common;
 
 use common::Sample;
-use edm_ipc::iceoryx2::prelude::{EventId, ServiceName};
+use edm_ipc::iceoryx2::prelude::{EventId, PortFactory, ServiceName};
 use edm_ipc::iceoryx2::service::port_factory::{event, publish_subscribe};
 use edm_ipc::testing::TestDomain;
 use edm_ipc::{
-    Incompatibility, Ipc, IpcNode, StreamCreateError, StreamPublisher, StreamSettings,
-    StreamSubscriber,
+    Incompatibility, Ipc, IpcNode, PolledSubscriber, StreamCreateError, StreamPublisher,
+    StreamSettings, StreamSubscriber,
 };
 
 const TOPIC: &str = "edm/test/foreign";
@@ -213,6 +213,19 @@ fn a_deep_subscriber_queues_the_services_max_buffer_and_the_others_their_buffer(
     // Asking for more than the service allows gets the service's maximum.
     let capped =
         StreamSubscriber::<Sample>::create_with_buffer(&node, TOPIC, &settings, 99).unwrap();
+    // A polled subscriber (a recorder's) has no listener: three listeners for four
+    // subscribers, so a publish notifies only the three.
+    let polled =
+        PolledSubscriber::<Sample>::create_with_buffer(&node, TOPIC, &settings, 16).unwrap();
+    let listeners = node
+        .node()
+        .service_builder(&ServiceName::new(TOPIC).unwrap())
+        .event()
+        .open()
+        .unwrap()
+        .dynamic_config()
+        .number_of_listeners();
+    assert_eq!(listeners, 3);
     let publisher = StreamPublisher::<Sample>::create(&node, TOPIC, &settings).unwrap();
     assert_eq!(ordinary.service_settings().max_buffer, 16);
     for seq in 1..=20 {
@@ -226,6 +239,10 @@ fn a_deep_subscriber_queues_the_services_max_buffer_and_the_others_their_buffer(
     assert_eq!(taken(&ordinary), vec![19, 20]);
     assert_eq!(taken(&deep), (5..=20).collect::<Vec<_>>());
     assert_eq!(taken(&capped), (5..=20).collect::<Vec<_>>());
+    let mut polled_seen = Vec::new();
+    assert_eq!(polled.poll_all(|x| polled_seen.push(x.seq)).unwrap(), 16);
+    assert_eq!(polled_seen, (5..=20).collect::<Vec<_>>());
+    assert_eq!(polled.publisher_count(), 1);
     // with_max_buffer never goes below the buffer.
     assert_eq!(settings.with_max_buffer(1).max_buffer, 2);
 }

@@ -5,7 +5,7 @@
 use std::cell::Cell;
 
 use edm_bus::{Bus, BusError, Message};
-use edm_ipc::{StreamReceiveError, StreamSubscriber};
+use edm_ipc::{PolledSubscriber, StreamReceiveError};
 use edm_msgs::{
     DisturbanceReport, Event, Health, JointCommand, SaturationWarning, SimState, Topic,
     WheelCommand, WheelTelemetry,
@@ -101,8 +101,8 @@ pub struct TopicCounts {
 /// The subscriber of one topic and its counts.
 #[derive(Debug)]
 pub struct Port<T: Recorded> {
-    pub subscriber: StreamSubscriber<T>,
-    /// A cell, so the ports can be taken from while the WaitSet borrows the subscribers.
+    pub subscriber: PolledSubscriber<T>,
+    /// A cell, so the ports are taken from through shared references.
     pub counts: Cell<TopicCounts>,
 }
 
@@ -122,7 +122,7 @@ impl<T: Recorded> Port<T> {
     /// Takes every queued sample into the spool.
     fn take(&self, clock: &Clock, spool: &mut SpoolSender) -> Result<usize, StreamReceiveError> {
         let mut counts = self.counts.get();
-        let taken = self.subscriber.take_all(|m| {
+        let taken = self.subscriber.poll_all(|m| {
             let log_time_ns = clock.wall_now();
             counts.received += 1;
             if let Some(n) = m.sequence() {
@@ -269,22 +269,8 @@ impl Ports {
         clock: &Clock,
         spool: &mut SpoolSender,
     ) -> Result<usize, StreamReceiveError> {
-        self.take_from(|_| true, clock, spool)
-    }
-
-    /// Takes everything queued on the topics `which` selects (those whose wake-up fired:
-    /// every sample wakes its subscriber, so the others have nothing new, and each take
-    /// costs a system call to drain the wake-ups); returns the samples taken.
-    pub fn take_from(
-        &self,
-        which: impl Fn(Topic) -> bool,
-        clock: &Clock,
-        spool: &mut SpoolSender,
-    ) -> Result<usize, StreamReceiveError> {
         let mut n = 0;
-        each_port!(self, |p| if which(topic_of(p)) {
-            n += p.take(clock, spool)?
-        });
+        each_port!(self, |p| n += p.take(clock, spool)?);
         Ok(n)
     }
 

@@ -1,6 +1,6 @@
-//! The recorder's loop: joins the pipeline through the service shell, wakes on the topics'
-//! event services (and a 100 ms tick for `--duration`, progress and Ctrl-C), takes every
-//! sample's bytes into the spool ([`crate::spool`]: preallocated slots over a bounded
+//! The recorder's loop: joins the pipeline through the service shell, wakes on its own 2 ms
+//! timer (subscribers without listeners, so no publish of the pipeline notifies it; a signal
+//! wakes it at once), takes every sample's bytes into the spool ([`crate::spool`]: preallocated slots over a bounded
 //! `crossbeam` channel), and never blocks. The writer thread runs at `SCHED_IDLE` (nice 19
 //! where that is refused): JSON encoding, zstd and file I/O use only CPU time the pipeline's
 //! processes do not want, so a recorded pipeline is not slowed by them. Latest-value samples
@@ -23,13 +23,11 @@ use edm_service::{LoopWaitSet, ServiceLoop, Shell, ShellError};
 use crate::receive::{Clock, Ports, TopicCounts};
 use crate::spool::{SpoolGauge, SpoolLimits, SpoolReceiver, SpoolSender, SpoolStats, spool};
 
-/// The least time between two takes (ns): after a wake-up the loop sleeps this long from
-/// it before waiting again, so it takes a few samples per topic each time instead of waking
-/// once per sample (≈ 3 000 wake-ups a second at 1 kHz, most of the receiving thread's CPU
-/// time). The shallowest recorder queue, 64 reports, holds 6.4 ms at 10 kHz.
-pub const RECEIVE_COALESCE_NS: u64 = 2_000_000;
-/// The loop's tick: `--duration`, progress, and the model-info query are checked this often.
-const TICK_NS: u64 = 100_000_000;
+/// The receive thread's period (ns): it takes every queued sample of every topic this often.
+/// Taking a few samples per topic each time costs far less than waking once per sample
+/// (≈ 3 000 wake-ups a second at 1 kHz); the shallowest recorder queue, 64 reports, holds
+/// 6.4 ms at 10 kHz, so nothing queued is missed while the thread is scheduled within 4 ms.
+pub const RECEIVE_PERIOD_NS: u64 = 2_000_000;
 
 /// What went wrong (each cause once).
 #[derive(Debug, thiserror::Error)]
@@ -283,27 +281,10 @@ fn receive_loop(
     options: &RecordOptions,
     start: u64,
 ) -> Result<(), RecordError> {
+    // Paced by its own timer, not woken by the pipeline: the subscribers have no listeners,
+    // so recording adds no wake-up to any producer's publish.
     let waitset = LoopWaitSet::new()?;
-    let tick = PeriodicTimer::new(TICK_NS)?;
-    // (index in the topic table, attachment) of every recorded topic.
-    let mut guards = Vec::new();
-    macro_rules! attach {
-        ($($port:ident),*) => {$(
-            if let Some(p) = &ports.$port {
-                guards.push((topic_index(p.subscriber_topic()), waitset.attach(&p.subscriber)?));
-            }
-        )*};
-    }
-    attach!(
-        joint_command,
-        disturbance_report,
-        wheel_command,
-        saturation_warning,
-        event,
-        health,
-        sim_state,
-        wheel_telemetry
-    );
+    let tick = PeriodicTimer::new(RECEIVE_PERIOD_NS)?;
     let tick_guard = waitset.attach(&tick)?;
     let _stop = waitset.attach_shutdown()?;
     let progress = options.progress && std::io::stderr().is_terminal();
@@ -321,29 +302,16 @@ fn receive_loop(
         {
             break;
         }
-        // Which topics woke the loop; the tick (every 100 ms) takes from all of them.
-        let mut fired = [false; Topic::ALL.len()];
-        let mut ticked = false;
         waitset.wait(|id| {
             if id.has_event_from(&tick_guard) {
                 let _ = tick.read();
-                ticked = true;
-            }
-            for (i, g) in &guards {
-                if id.has_event_from(g) {
-                    fired[*i] = true;
-                }
             }
             CallbackProgression::Continue
         })?;
-        let woke = now_ns();
-        let which = |t: Topic| ticked || fired[topic_index(t)];
-        match ports.take_from(which, clock, spool) {
+        match ports.take_all(clock, spool) {
             Ok(n) => taken += n as u64,
             Err(e) => failure = Some(e.into()),
         }
-        // What arrives meanwhile wakes the next wait at once; a signal cuts the sleep short.
-        let _ = edm_os::sleep_until_ns(woke.saturating_add(RECEIVE_COALESCE_NS));
         if progress {
             let now = now_ns();
             if now.saturating_sub(last_report.0) >= 500_000_000 {
@@ -363,13 +331,7 @@ fn receive_loop(
             }
         }
     }
-    drop(guards);
     failure.map_or(Ok(()), Err)
 }
 
 use edm_ipc::CallbackProgression;
-
-/// The position of `topic` in [`Topic::ALL`].
-fn topic_index(topic: Topic) -> usize {
-    Topic::ALL.iter().position(|t| *t == topic).unwrap_or(0)
-}
