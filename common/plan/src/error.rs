@@ -84,6 +84,11 @@ pub enum PlanError {
          none; give the duration in seconds"
     )]
     NoRateLimits,
+    #[error(
+        "no timing of this path lasts {duration_s} s within the joint-rate bounds of the \
+         minimum-peak timing"
+    )]
+    TooFastForRateBounds { duration_s: f64 },
 }
 
 impl PlanError {

@@ -28,6 +28,7 @@ pub mod hotspot;
 pub mod locus;
 pub mod metrics;
 pub mod path;
+pub mod peak_timing;
 pub mod pose;
 pub mod problem;
 pub mod profile;
