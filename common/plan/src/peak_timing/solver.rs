@@ -6,7 +6,8 @@
 //! forward pass), and the bisection on `P` that makes the duration a given `T`.
 //!
 //! In the discrete model `s̈` is constant on each interval, `x_{i+1} = x_i + 2 ds u_i`, and the
-//! constraints hold at every grid point `(s_i, x_i, u_i)`. The set of feasible `(u, x)` at a
+//! constraints hold at both ends of every interval, `(s_i, x_i, u_i)` and
+//! `(s_{i+1}, x_{i+1}, u_i)`. The set of feasible `(u, x)` at a
 //! point is convex (a quadratic and linear inequalities), so every controllable set is an
 //! interval `[0, β_i]` and the greedy forward pass is time-optimal in the discrete model.
 
@@ -51,6 +52,43 @@ fn dot(u: &[f64; 3], v: &[f64; 3]) -> f64 {
     u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
 }
 
+/// The interval of `u` with `|a u + b x| ≤ p` and `|q''_j x + q'_j u| ≤ α_j` for every joint;
+/// `None` when empty.
+fn range_at(
+    a: &[f64; 3],
+    b: &[f64; 3],
+    dq: &[f64],
+    ddq: &[f64],
+    x: f64,
+    p: f64,
+    bounds: &RateBounds,
+) -> Option<(f64, f64)> {
+    let (aa, ab, bb) = (dot(a, a), dot(a, b), dot(b, b));
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    if aa > 0.0 {
+        // |a u + b x|² ≤ p²: aa u² + 2 ab x u + bb x² − p² ≤ 0.
+        let disc = aa * p * p - (aa * bb - ab * ab).max(0.0) * x * x;
+        if disc < 0.0 {
+            return None;
+        }
+        let r = disc.sqrt();
+        lo = (-ab * x - r) / aa;
+        hi = (-ab * x + r) / aa;
+    } else if bb.sqrt() * x > p {
+        return None;
+    }
+    for ((d, dd), bound) in dq.iter().zip(ddq).zip(&bounds.acceleration) {
+        if d.abs() > TINY_SLOPE {
+            let (u1, u2) = ((-bound - dd * x) / d, (bound - dd * x) / d);
+            lo = lo.max(u1.min(u2));
+            hi = hi.min(u1.max(u2));
+        } else if (dd * x).abs() > *bound {
+            return None;
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
+}
+
 impl Grid {
     /// The largest `ṡ²` the speed bounds allow at point `i` (may be infinite).
     fn speed_cap(&self, i: usize, bounds: &RateBounds) -> f64 {
@@ -62,33 +100,19 @@ impl Grid {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The interval of `s̈` allowed at point `i` moving with `ṡ² = x` under the torque bound
-    /// `p` and `bounds`; `None` when empty.
+    /// The interval of `s̈` allowed on interval `i` (from point `i` to `i + 1`) leaving point
+    /// `i` with `ṡ² = x`, under the torque bound `p` and `bounds` at both of its ends (at
+    /// `i + 1` with `ṡ² = x + 2 ds s̈`); `None` when empty.
     fn accel_range(&self, i: usize, x: f64, p: f64, bounds: &RateBounds) -> Option<(f64, f64)> {
-        let pt = &self.points[i];
-        let (aa, ab, bb) = (dot(&pt.a, &pt.a), dot(&pt.a, &pt.b), dot(&pt.b, &pt.b));
-        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        if aa > 0.0 {
-            // |a u + b x|² ≤ p²: aa u² + 2 ab x u + bb x² − p² ≤ 0.
-            let disc = aa * p * p - (aa * bb - ab * ab).max(0.0) * x * x;
-            if disc < 0.0 {
-                return None;
-            }
-            let r = disc.sqrt();
-            lo = (-ab * x - r) / aa;
-            hi = (-ab * x + r) / aa;
-        } else if bb.sqrt() * x > p {
-            return None;
-        }
-        for ((d, dd), bound) in pt.dq.iter().zip(&pt.ddq).zip(&bounds.acceleration) {
-            if d.abs() > TINY_SLOPE {
-                let (u1, u2) = ((-bound - dd * x) / d, (bound - dd * x) / d);
-                lo = lo.max(u1.min(u2));
-                hi = hi.min(u1.max(u2));
-            } else if (dd * x).abs() > *bound {
-                return None;
-            }
-        }
+        let start = &self.points[i];
+        let (lo0, hi0) = range_at(&start.a, &start.b, &start.dq, &start.ddq, x, p, bounds)?;
+        // At the end, `ṡ² = x + 2 ds u`: the same form with `a + 2 ds b` and `q' + 2 ds q''`.
+        let end = &self.points[i + 1];
+        let h = 2.0 * self.ds;
+        let a = [0, 1, 2].map(|k| end.a[k] + h * end.b[k]);
+        let dq: Vec<f64> = end.dq.iter().zip(&end.ddq).map(|(d, dd)| d + h * dd).collect();
+        let (lo1, hi1) = range_at(&a, &end.b, &dq, &end.ddq, x, p, bounds)?;
+        let (lo, hi) = (lo0.max(lo1), hi0.min(hi1));
         (lo <= hi).then_some((lo, hi))
     }
 
