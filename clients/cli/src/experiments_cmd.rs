@@ -87,6 +87,31 @@ fn row(out: &mut String, p: &PathResult) -> std::fmt::Result {
 
 const HEADER: &str = "| path | joint travel (rad) | θ = ∫\\|Z2 q̇\\|dt (rad) | θ, free-floating simulation (rad) | rotational fuel (kg) (held rigidly) | translational fuel (kg) (held rigidly) | total (kg) | peak \\|τ_w,b\\| (N·m) (finite differences) |\n|---|---|---|---|---|---|---|---|\n";
 
+const TIMING_HEADER: &str = "| path, timing | peak \\|τ_w,b\\| (N·m) (finite differences) | peak \\|q̈\\| (rad/s²) | peak \\|q̇\\| (rad/s) | θ = ∫\\|Z2 q̇\\|dt (rad) | rotational fuel (kg) (held rigidly) | translational fuel (kg) (held rigidly) | total (kg) | `auto` duration (s) |\n|---|---|---|---|---|---|---|---|---|\n";
+
+/// One row of the timing comparison (three significant digits, θ and durations four).
+fn timing_row(out: &mut String, t: &hotspot_study::TimingResult) -> std::fmt::Result {
+    let p = &t.result;
+    let f = &p.fuel;
+    let g = plots::sig3;
+    writeln!(
+        out,
+        "| {} | {} ({}) | {} | {} | {:.4} | {} ({}) | {} ({}) | {} | {:.3} |",
+        p.name,
+        g(p.metrics.peak_wheel_torque_nm),
+        g(p.peak_torque_fd_nm),
+        g(p.metrics.peak_joint_acceleration),
+        g(p.metrics.peak_joint_speed),
+        p.metrics.rotational_disturbance_rad,
+        g(f.rotational_kg),
+        g(f.rotational_estimate_kg),
+        g(f.translational_kg),
+        g(f.translational_estimate_kg),
+        g(f.rotational_kg + f.translational_kg),
+        t.auto_duration_s,
+    )
+}
+
 fn tables(
     hot: &hotspot_study::HotSpotStudy,
     reloc: &relocation_study::RelocationStudy,
@@ -119,6 +144,16 @@ fn tables(
     s.push_str(HEADER);
     for (_, p) in &hot.length_weight_sweep {
         row(&mut s, p)?;
+    }
+    writeln!(
+        s,
+        "\nThe straight and hot-spot paths timed two ways over 1.0 s (issue 15, item 6): the \
+         constant-acceleration profile, and the minimum-peak wheel-torque timing that keeps \
+         each joint's speed and acceleration within the profile's peaks:\n"
+    )?;
+    s.push_str(TIMING_HEADER);
+    for t in &hot.timings {
+        timing_row(&mut s, t)?;
     }
     let r = &reloc.report;
     writeln!(

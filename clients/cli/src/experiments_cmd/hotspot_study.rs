@@ -10,12 +10,15 @@ use edm_dynamics::disturbance::disturbance_matrix;
 use edm_model::Model;
 use edm_plan::Profile;
 use edm_plan::hotspot::{HotSpotOptions, HotSpotReport, hot_spot_path};
-use edm_plan::path::{SplinePath, StraightPath};
+use edm_plan::metrics::shortest_duration_within_rate_limits;
+use edm_plan::path::{JointPath, SplinePath, StraightPath};
+use edm_plan::peak_timing::{MinPeakOptions, MinPeakReport, min_peak_torque_trajectory};
+use edm_plan::{Timing, time_parameterize};
 use serde::Serialize;
 
 use super::map::{Map, points};
 use super::plots::{ROTATIONAL, TRANSLATIONAL, grouped_bars};
-use super::study::{PathResult, evaluate};
+use super::study::{PathResult, evaluate, evaluate_trajectory};
 
 /// I and F (rad): I in the hot spot near the stretched arm, F across the lines.
 pub const START: [f64; 2] = [-150.0 * DEG, 20.0 * DEG];
@@ -35,6 +38,53 @@ pub struct HotSpotStudy {
     pub crossing_waypoint_rad: [f64; 2],
     /// Hot-spot paths with other length weights (ratio of mean σmax → results).
     pub length_weight_sweep: Vec<(f64, PathResult)>,
+    /// The straight and hot-spot paths over 1.0 s, each with the constant-acceleration
+    /// profile and with the minimum-peak wheel-torque timing (issue 15, item 6).
+    pub timings: Vec<TimingResult>,
+}
+
+/// One path with one timing: measured, simulated, and its `auto` duration.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingResult {
+    pub result: PathResult,
+    /// The shortest duration (s) at which the same timing keeps the model's joint-rate
+    /// limits (`edm plan --duration auto`).
+    pub auto_duration_s: f64,
+    /// The minimum-peak timing's report; `None` for the profile.
+    pub min_peak: Option<MinPeakReport>,
+}
+
+/// `path` over 1.0 s with the constant-acceleration profile and with the minimum-peak
+/// wheel-torque timing (keeping the profile's joint-rate peaks).
+fn compare_timings(
+    model: &Model,
+    name: &str,
+    path: &mut dyn JointPath,
+) -> anyhow::Result<[TimingResult; 2]> {
+    let timing = Timing {
+        duration_s: 1.0,
+        profile: Profile::ConstantAcceleration,
+        sample_period_s: 1e-3,
+    };
+    let names: Vec<String> = model.joint_names().map(str::to_owned).collect();
+    let auto = |t: &edm_plan::Trajectory| {
+        shortest_duration_within_rate_limits(model, t).context("the model has no rate limits")
+    };
+    let ca = time_parameterize(path, timing, names.clone())?;
+    let (mp, report) =
+        min_peak_torque_trajectory(model, path, timing, names, MinPeakOptions::default())?;
+    Ok([
+        TimingResult {
+            auto_duration_s: auto(&ca)?,
+            result: evaluate_trajectory(model, &format!("{name}, constant acceleration"), ca)?,
+            min_peak: None,
+        },
+        TimingResult {
+            auto_duration_s: auto(&mp)?,
+            result: evaluate_trajectory(model, &format!("{name}, min-peak torque"), mp)?,
+            min_peak: Some(report),
+        },
+    ])
 }
 
 /// `∫|Z2 dq|` of a spline (rad), composite Simpson on 400 intervals: the crossing search.
@@ -122,6 +172,10 @@ pub fn run(model: &Model, out: &Path) -> anyhow::Result<HotSpotStudy> {
         ));
     }
 
+    let mut timings = Vec::new();
+    timings.extend(compare_timings(model, "straight", &mut straight)?);
+    timings.extend(compare_timings(model, "hot-spot", &mut hot)?);
+
     let map = Map::new(model)?;
     map.write(
         &out.join("fig4_edm_table1.png"),
@@ -170,5 +224,6 @@ pub fn run(model: &Model, out: &Path) -> anyhow::Result<HotSpotStudy> {
         hot_spot: report,
         crossing_waypoint_rad: w,
         length_weight_sweep: sweep,
+        timings,
     })
 }

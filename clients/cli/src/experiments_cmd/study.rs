@@ -36,6 +36,15 @@ pub fn evaluate(
     };
     let names: Vec<String> = model.joint_names().map(str::to_owned).collect();
     let trajectory = time_parameterize(path, timing, names)?;
+    evaluate_trajectory(model, name, trajectory)
+}
+
+/// Measures and simulates an already timed `trajectory`.
+pub fn evaluate_trajectory(
+    model: &Model,
+    name: &str,
+    trajectory: Trajectory,
+) -> anyhow::Result<PathResult> {
     let metrics = compute_metrics(model, &trajectory, None)?;
     let hist = wheel_history(model, &trajectory)?;
     let mut peak_torque_fd_nm = 0.0_f64;
