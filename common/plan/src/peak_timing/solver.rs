@@ -40,6 +40,11 @@ const P_BISECTIONS: usize = 100;
 /// neither a bound nor the torque caps `ṡ²`.
 const P_BRACKETS: usize = 200;
 const X_SEARCH_LIMIT: f64 = 1e150;
+/// Relative slack on the duration while bracketing and bisecting `P`: a timing that the rate
+/// bounds allow exactly (a straight line under its own profile's peaks) must not fail by
+/// rounding. The final time stretch makes the duration exact and may exceed the bounds by
+/// as much (1e-9 relative).
+const DURATION_SLACK: f64 = 1e-9;
 
 /// A grid over `s ∈ [0, L]` with spacing `ds` (rad): `points.len() − 1` intervals.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,7 +115,12 @@ impl Grid {
         let end = &self.points[i + 1];
         let h = 2.0 * self.ds;
         let a = [0, 1, 2].map(|k| end.a[k] + h * end.b[k]);
-        let dq: Vec<f64> = end.dq.iter().zip(&end.ddq).map(|(d, dd)| d + h * dd).collect();
+        let dq: Vec<f64> = end
+            .dq
+            .iter()
+            .zip(&end.ddq)
+            .map(|(d, dd)| d + h * dd)
+            .collect();
         let (lo1, hi1) = range_at(&a, &end.b, &dq, &end.ddq, x, p, bounds)?;
         let (lo, hi) = (lo0.max(lo1), hi0.min(hi1));
         (lo <= hi).then_some((lo, hi))
@@ -211,16 +221,17 @@ impl Grid {
             let x = self.time_optimal(p, bounds)?;
             Ok(self.duration(&x))
         };
+        let target = duration_s * (1.0 + DURATION_SLACK);
         let (mut lo, mut hi) = (p_hint, p_hint);
         let mut brackets = 0;
-        while t_of(hi)? > duration_s {
+        while t_of(hi)? > target {
             hi *= 2.0;
             brackets += 1;
             if brackets > P_BRACKETS {
                 return Err(PlanError::TooFastForRateBounds { duration_s });
             }
         }
-        while t_of(lo)? <= duration_s {
+        while t_of(lo)? <= target {
             lo *= 0.5;
             brackets += 1;
             if brackets > 2 * P_BRACKETS {
@@ -232,7 +243,7 @@ impl Grid {
             if mid <= lo || mid >= hi {
                 break;
             }
-            if t_of(mid)? <= duration_s {
+            if t_of(mid)? <= target {
                 hi = mid;
             } else {
                 lo = mid;
