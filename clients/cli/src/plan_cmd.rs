@@ -7,7 +7,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
-use edm_plan::{BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, PlanStatus, Profile};
+use edm_plan::{
+    BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, PlanStatus, Profile, TimingLaw,
+};
 
 use crate::Format;
 use crate::ipc_args::PipelineArgs;
@@ -39,6 +41,9 @@ enum ProfileArg {
     HalfSine,
     /// Minimum jerk (quintic).
     MinimumJerk,
+    /// The lowest peak wheel torque over the duration, keeping every joint's speed and
+    /// acceleration within the constant-acceleration profile's peaks (edm_plan::peak_timing).
+    MinPeakTorque,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -173,9 +178,15 @@ fn problem(args: &PlanArgs, model: &edm_model::Model) -> anyhow::Result<PlanProb
             Base::FreeFloating => BaseMode::FreeFloating,
         },
         profile: match args.profile {
-            ProfileArg::ConstantAcceleration => Profile::ConstantAcceleration,
+            ProfileArg::ConstantAcceleration | ProfileArg::MinPeakTorque => {
+                Profile::ConstantAcceleration
+            }
             ProfileArg::HalfSine => Profile::HalfSine,
             ProfileArg::MinimumJerk => Profile::MinimumJerk,
+        },
+        timing: match args.profile {
+            ProfileArg::MinPeakTorque => TimingLaw::MinPeakTorque,
+            _ => TimingLaw::Profile,
         },
         duration: args.duration,
         sample_period_s: args.sample_period,

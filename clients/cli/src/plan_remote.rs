@@ -11,7 +11,9 @@ use edm_msgs::{
     MAX_JOINTS, PLAN_FRAME_BYTES, PlanBase, PlanGoal, PlanMethod, PlanProfile, PlanRequest,
     PlanResponse, PlanStatus as Wire,
 };
-use edm_plan::{BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, PlanStatus, Profile};
+use edm_plan::{
+    BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, PlanStatus, Profile, TimingLaw,
+};
 
 use crate::ipc_args::PipelineArgs;
 use crate::plan_output::{Outcome, RemotePlan};
@@ -38,6 +40,12 @@ pub(crate) fn request(problem: &PlanProblem, stream: bool) -> anyhow::Result<Pla
         Method::ZeroDisturbance => PlanMethod::ZeroDisturbance,
     }
     .code();
+    if problem.timing != TimingLaw::Profile {
+        bail!(
+            "plan requests to edm-planner carry a velocity profile only; plan the \
+             min-peak-torque timing locally (without --via-planner)"
+        );
+    }
     r.profile = match problem.profile {
         Profile::ConstantAcceleration => PlanProfile::ConstantAcceleration,
         Profile::HalfSine => PlanProfile::HalfSine,

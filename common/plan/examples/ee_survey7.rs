@@ -82,6 +82,7 @@ fn main() {
                         ee_frame: None,
                         base: mode,
                         profile: Profile::MinimumJerk,
+                        timing: edm_plan::TimingLaw::Profile,
                         duration: DurationSpec::Seconds(2.0),
                         sample_period_s: 2e-3,
                     };

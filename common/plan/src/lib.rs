@@ -44,6 +44,7 @@ pub use metrics::{Metrics, compute_metrics};
 pub use pose::SpacecraftPose;
 pub use problem::{
     DurationSpec, EeAxes, Goal, Method, MethodReport, Plan, PlanProblem, PlanSettings, PlanStatus,
+    TimingLaw,
 };
 pub use profile::Profile;
 pub use solve::plan;

@@ -92,6 +92,18 @@ pub enum DurationSpec {
     Auto,
 }
 
+/// How the path is timed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimingLaw {
+    /// The velocity profile `profile` along the path ([`crate::trajectory::time_parameterize`]).
+    #[default]
+    Profile,
+    /// The lowest peak wheel torque over the duration, keeping every joint's speed and
+    /// acceleration within `profile`'s peaks ([`crate::peak_timing`]).
+    MinPeakTorque,
+}
+
 /// Everything a plan depends on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanProblem {
@@ -105,6 +117,8 @@ pub struct PlanProblem {
     /// with it held).
     pub base: BaseMode,
     pub profile: Profile,
+    /// How the path is timed; [`TimingLaw::MinPeakTorque`] uses `profile` as its reference.
+    pub timing: TimingLaw,
     pub duration: DurationSpec,
     /// Largest sample spacing (s); samples are evenly spaced, both ends included.
     pub sample_period_s: f64,
@@ -133,7 +147,8 @@ pub struct PlanSettings {
     pub ee_axes: Vec<&'static str>,
     /// The spacecraft's mode for the end-effector kinematics of this plan.
     pub base: BaseMode,
-    /// `constant-acceleration`, `half-sine` or `minimum-jerk`.
+    /// `constant-acceleration`, `half-sine`, `minimum-jerk`, or `min-peak-torque` (the
+    /// [`TimingLaw::MinPeakTorque`] timing, whatever its reference profile).
     pub profile: &'static str,
     /// Duration used (s); `duration_auto` when it was sized by the joint limits.
     pub duration_s: f64,
@@ -170,6 +185,14 @@ pub struct Plan {
     pub segments: usize,
     /// One line for logs and the planner's response note.
     pub summary: String,
+}
+
+/// The timing's name in settings and messages: the profile's, or `min-peak-torque`.
+pub fn timing_name(p: Profile, timing: TimingLaw) -> &'static str {
+    match timing {
+        TimingLaw::Profile => profile_name(p),
+        TimingLaw::MinPeakTorque => "min-peak-torque",
+    }
 }
 
 /// The profile's name in settings and messages.

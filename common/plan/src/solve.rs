@@ -10,10 +10,11 @@ use crate::error::PlanError;
 use crate::hotspot::{HotSpotOptions, hot_spot_path};
 use crate::metrics::{compute_metrics, shortest_duration_within_rate_limits};
 use crate::path::{JointPath, StraightPath};
+use crate::peak_timing::{MinPeakOptions, min_peak_torque_trajectory};
 use crate::pose::SpacecraftPose;
 use crate::problem::{
     DurationSpec, EeAxes, Goal, Method, MethodReport, Plan, PlanProblem, PlanSettings, PlanStatus,
-    profile_name,
+    TimingLaw, timing_name,
 };
 use crate::relocate::relocate_path;
 use crate::trajectory::{Timing, Trajectory, sample_count, time_parameterize};
@@ -152,7 +153,17 @@ pub fn plan(model: &Model, problem: &PlanProblem) -> Result<Plan, PlanError> {
     let mut timed = |duration_s: f64| -> Result<Trajectory, PlanError> {
         let t = timing(duration_s);
         sample_count(&t)?;
-        time_parameterize(path.as_mut(), t, names.clone())
+        match problem.timing {
+            TimingLaw::Profile => time_parameterize(path.as_mut(), t, names.clone()),
+            TimingLaw::MinPeakTorque => min_peak_torque_trajectory(
+                model,
+                path.as_mut(),
+                t,
+                names.clone(),
+                MinPeakOptions::default(),
+            )
+            .map(|(traj, _)| traj),
+        }
     };
     let (trajectory, duration_auto) = match problem.duration {
         DurationSpec::Seconds(s) => (timed(s)?, false),
@@ -201,7 +212,7 @@ pub fn plan(model: &Model, problem: &PlanProblem) -> Result<Plan, PlanError> {
         ee_frame_is_model_default: is_default,
         ee_axes: ee_goal.map_or(vec![], |g| g.axes.names().to_vec()),
         base: mode,
-        profile: profile_name(problem.profile),
+        profile: timing_name(problem.profile, problem.timing),
         duration_s: trajectory.duration(),
         duration_auto,
         sample_period_s: actual_period,

@@ -45,7 +45,8 @@ pub fn plan_error_status(e: &PlanError) -> PlanStatus {
         PlanError::IkFailed { .. }
         | PlanError::ZeroDisturbanceNotFound { .. }
         | PlanError::NoRelocation
-        | PlanError::NoGraphPath => PlanStatus::NotFound,
+        | PlanError::NoGraphPath
+        | PlanError::TooFastForRateBounds { .. } => PlanStatus::NotFound,
         PlanError::Kernel(_)
         | PlanError::Lines(_)
         | PlanError::Cusp { .. }
@@ -78,7 +79,7 @@ impl Planner {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use edm_plan::{BaseMode, DurationSpec, Goal, Method, PlanProblem, Profile};
+    use edm_plan::{BaseMode, DurationSpec, Goal, Method, PlanProblem, Profile, TimingLaw};
 
     fn spec(method: Method, goal: Goal) -> PlanSpec {
         PlanSpec {
@@ -90,6 +91,7 @@ mod tests {
                 ee_frame: None,
                 base: BaseMode::Held,
                 profile: Profile::HalfSine,
+                timing: TimingLaw::Profile,
                 duration: DurationSpec::Seconds(2.0),
                 sample_period_s: 1.0 / 250.0,
             },

@@ -5,7 +5,7 @@ use edm_model::Model;
 use edm_msgs::{
     PLAN_ACTION_CANCEL, PLAN_ACTION_PLAN, PlanBase, PlanGoal, PlanMethod, PlanProfile, PlanRequest,
 };
-use edm_plan::{BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, Profile};
+use edm_plan::{BaseMode, DurationSpec, EeAxes, Goal, Method, PlanProblem, Profile, TimingLaw};
 
 /// Longest accepted motion (s).
 pub const MAX_DURATION_S: f64 = 600.0;
@@ -170,6 +170,7 @@ impl PlanSpec {
                 ee_frame: (!frame.is_empty()).then_some(frame),
                 base,
                 profile,
+                timing: TimingLaw::Profile,
                 duration,
                 sample_period_s: 1.0 / rate_hz,
             },

@@ -90,7 +90,7 @@ impl Worker {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use edm_plan::{BaseMode, DurationSpec, Goal, Method, PlanProblem, Profile};
+    use edm_plan::{BaseMode, DurationSpec, Goal, Method, PlanProblem, Profile, TimingLaw};
 
     #[test]
     fn the_worker_plans_what_it_is_handed_and_hands_the_result_back() {
@@ -106,6 +106,7 @@ mod tests {
                 ee_frame: None,
                 base: BaseMode::Held,
                 profile: Profile::HalfSine,
+                timing: TimingLaw::Profile,
                 duration: DurationSpec::Seconds(1.0),
                 sample_period_s: 0.01,
             },
