@@ -57,6 +57,9 @@ fn experiments_write_every_picture_and_reproduce_the_papers_orderings() {
     for p in r["hot_spot"]["paths"].as_array().unwrap() {
         all.push(p.clone());
     }
+    for t in r["hot_spot"]["timings"].as_array().unwrap() {
+        all.push(t["result"].clone());
+    }
     for key in ["arbitrary", "relocated"] {
         all.push(r["relocation"][key].clone());
     }
@@ -102,6 +105,62 @@ fn experiments_write_every_picture_and_reproduce_the_papers_orderings() {
         .collect();
     assert!(theta[1] < 0.5 * theta[0], "{theta:?}");
     assert!(fuel[1] < fuel[0] && fuel[0] < fuel[2], "{fuel:?}");
+
+    // Issue 15, item 6: the minimum-peak torque timing of the hot-spot path has a far lower
+    // peak wheel torque (kernel and finite differences) at no more rotational or total fuel,
+    // the same θ, within the profile's joint-rate peaks, and an `auto` duration no longer;
+    // on the straight line it is the profile again.
+    let timings = r["hot_spot"]["timings"].as_array().unwrap();
+    let names: Vec<&str> = timings
+        .iter()
+        .map(|t| t["result"]["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "straight, constant acceleration",
+            "straight, min-peak torque",
+            "hot-spot, constant acceleration",
+            "hot-spot, min-peak torque"
+        ]
+    );
+    let m = |i: usize, k: &str| f(&timings[i]["result"], &["metrics", k]);
+    let fuel_of = |i: usize, k: &str| f(&timings[i]["result"], &["fuel", k]);
+    let total_of = |i: usize| fuel_of(i, "rotational_kg") + fuel_of(i, "translational_kg");
+    let auto = |i: usize| f(&timings[i], &["auto_duration_s"]);
+    assert!(m(3, "peak_wheel_torque_nm") < 0.1 * m(2, "peak_wheel_torque_nm"));
+    assert!(f(&timings[3]["result"], &["peak_torque_fd_nm"]) < 0.1 * m(2, "peak_wheel_torque_nm"));
+    assert!(fuel_of(3, "rotational_kg") <= fuel_of(2, "rotational_kg"));
+    assert!(
+        total_of(3) <= total_of(2),
+        "{} vs {}",
+        total_of(3),
+        total_of(2)
+    );
+    assert!(close(
+        m(3, "rotational_disturbance_rad"),
+        m(2, "rotational_disturbance_rad"),
+        1e-3,
+        0.0
+    ));
+    assert!(m(3, "peak_joint_speed") <= m(2, "peak_joint_speed") * (1.0 + 1e-3));
+    assert!(m(3, "peak_joint_acceleration") <= m(2, "peak_joint_acceleration") * (1.0 + 1e-2));
+    assert!(auto(3) <= auto(2));
+    assert!(close(
+        m(1, "peak_wheel_torque_nm"),
+        m(0, "peak_wheel_torque_nm"),
+        0.01,
+        0.0
+    ));
+    assert!(close(total_of(1), total_of(0), 0.01, 0.0));
+    for t in timings {
+        assert!(close(
+            f(&t["result"], &["metrics", "duration_s"]),
+            1.0,
+            1e-12,
+            0.0
+        ));
+    }
 
     // Fig. 7: F′ on the start's line (planner and independent trace), rotational fuel ~0.
     let rel = &r["relocation"];
