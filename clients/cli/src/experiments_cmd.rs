@@ -149,7 +149,9 @@ fn tables(
         s,
         "\nThe straight and hot-spot paths timed two ways over 1.0 s (issue 15, item 6): the \
          constant-acceleration profile, and the minimum-peak wheel-torque timing that keeps \
-         each joint's speed and acceleration within the profile's peaks:\n"
+         each joint's speed and acceleration within the profile's peaks (sampled every \
+         {} ms):\n",
+        hotspot_study::TIMING_SAMPLE_PERIOD_S * 1e3
     )?;
     s.push_str(TIMING_HEADER);
     for t in &hot.timings {

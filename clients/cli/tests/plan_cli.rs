@@ -9,6 +9,10 @@ use std::process::Command;
 use serde_json::Value;
 
 fn plan(method: &str, duration: &str) -> std::process::Output {
+    plan_with(method, "constant-acceleration", duration, &[])
+}
+
+fn plan_with(method: &str, profile: &str, duration: &str, extra: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_edm"))
         .args([
             "plan",
@@ -19,12 +23,13 @@ fn plan(method: &str, duration: &str) -> std::process::Output {
             "--from=-2.618,0.349",
             "--to=-1.047,2.094",
             "--profile",
-            "constant-acceleration",
+            profile,
             "--duration",
             duration,
             "--format",
             "json",
         ])
+        .args(extra)
         .output()
         .unwrap()
 }
@@ -111,4 +116,49 @@ fn a_bad_duration_is_a_clear_error() {
             "{bad}: {err}"
         );
     }
+}
+
+/// `--profile min-peak-torque` (issue 15, item 6) on the hot-spot path: over 1 s a peak wheel
+/// torque under a tenth of the constant-acceleration profile's, with no joint faster or
+/// accelerating harder; `auto` within the limits by finite differences of the positions and
+/// no longer than the profile's; refused on the way to `edm-planner`, which cannot carry it.
+#[test]
+fn min_peak_torque_timing_lowers_the_hot_spot_peak_and_auto_keeps_the_limits() {
+    let json = |out: std::process::Output| -> Value {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let f = |v: &Value, k: &str| v["metrics"][k].as_f64().unwrap();
+    let ca = json(plan("hot-spot", "1"));
+    let mp = json(plan_with("hot-spot", "min-peak-torque", "1", &[]));
+    assert_eq!(mp["settings"]["profile"], "min-peak-torque");
+    assert!((f(&mp, "duration_s") - 1.0).abs() < 1e-12);
+    assert!(f(&mp, "peak_wheel_torque_nm") < 0.1 * f(&ca, "peak_wheel_torque_nm"));
+    assert!(f(&mp, "peak_joint_speed") <= f(&ca, "peak_joint_speed") * (1.0 + 1e-3));
+    assert!(f(&mp, "peak_joint_acceleration") <= f(&ca, "peak_joint_acceleration") * 1.01);
+
+    let ca_auto = json(plan("hot-spot", "auto"));
+    let mp_auto = json(plan_with("hot-spot", "min-peak-torque", "auto", &[]));
+    assert!(
+        mp_auto["metrics"]["limit_excesses"]
+            .as_array()
+            .unwrap()
+            .is_empty()
+    );
+    let (v, a) = peaks_by_differences(&mp_auto["trajectory"]);
+    let use_of_limits = (v / 3.0).max((a / 20.0).sqrt());
+    assert!(
+        use_of_limits <= 1.0 && use_of_limits > 0.99,
+        "{use_of_limits}"
+    );
+    assert!(f(&mp_auto, "duration_s") <= f(&ca_auto, "duration_s"));
+
+    let out = plan_with("hot-spot", "min-peak-torque", "1", &["--via-planner"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("min-peak-torque"), "{err}");
 }

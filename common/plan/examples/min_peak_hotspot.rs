@@ -2,7 +2,9 @@
 //! and the minimum-peak wheel-torque timing (issue 15, item 6). Prints the peak wheel torque,
 //! peak |q̈|, ∫|Z2 q̇|dt and the `auto` duration of each (fuel: `edm experiments`).
 //!
-//! `cargo run --release -p edm-plan --example min_peak_hotspot`
+//! `cargo run --release -p edm-plan --example min_peak_hotspot -- [GRID_INTERVALS]`; with
+//! `DIAG=1` it also counts the jumps of q̈ between 1 ms samples (the timing's bang-bang
+//! switches).
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 use edm_plan::hotspot::{HotSpotOptions, hot_spot_path};
@@ -32,6 +34,24 @@ fn main() {
         let (mp, report) =
             min_peak_torque_trajectory(&m, &mut path, timing(1.0), names.clone(), opts).unwrap();
         println!("keep_reference_rates {keep}: {report:?}");
+        if std::env::var_os("DIAG").is_some() {
+            for (name, traj) in [("ca", &ca), ("mp", &mp)] {
+                let mut jumps = 0;
+                let mut big = 0.0_f64;
+                for k in 1..traj.len() {
+                    let d = (0..2)
+                        .map(|j| (traj.qdd[k][j] - traj.qdd[k - 1][j]).abs())
+                        .fold(0.0, f64::max);
+                    big = big.max(d);
+                    if d > 300.0 {
+                        jumps += 1;
+                    }
+                }
+                println!(
+                    "  {name}: q̈ jumps > 300 rad/s² between samples: {jumps}, largest {big:.0}"
+                );
+            }
+        }
         for (name, traj) in [("constant-acceleration", &ca), ("min-peak", &mp)] {
             let x = compute_metrics(&m, traj, None).unwrap();
             let auto = shortest_duration_within_rate_limits(&m, traj).unwrap();

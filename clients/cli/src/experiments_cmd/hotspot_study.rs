@@ -54,6 +54,12 @@ pub struct TimingResult {
     pub min_peak: Option<MinPeakReport>,
 }
 
+/// Sample period (s) of the timing comparison: the minimum-peak timing switches `s̈`
+/// bang-bang (a dozen jumps of up to 3e3 rad/s² in `q̈` on the hot-spot path), which the
+/// simulator's per-step commands resolve at 0.25 ms (free-floating θ within 6e-5 of the
+/// planner's) but not at 1 ms (4e-3); both timings are compared at the same period.
+pub const TIMING_SAMPLE_PERIOD_S: f64 = 2.5e-4;
+
 /// `path` over 1.0 s with the constant-acceleration profile and with the minimum-peak
 /// wheel-torque timing (keeping the profile's joint-rate peaks).
 fn compare_timings(
@@ -64,7 +70,7 @@ fn compare_timings(
     let timing = Timing {
         duration_s: 1.0,
         profile: Profile::ConstantAcceleration,
-        sample_period_s: 1e-3,
+        sample_period_s: TIMING_SAMPLE_PERIOD_S,
     };
     let names: Vec<String> = model.joint_names().map(str::to_owned).collect();
     let auto = |t: &edm_plan::Trajectory| {
