@@ -36,9 +36,9 @@ const TINY_SLOPE: f64 = 1e-12;
 /// Bisection steps on `x` (relative resolution 2⁻⁶⁰) and on `P`.
 const X_BISECTIONS: usize = 60;
 const P_BISECTIONS: usize = 100;
-/// Doublings (or halvings) allowed while bracketing `P`, and the largest `x` searched when
-/// neither a bound nor the torque caps `ṡ²`.
-const P_BRACKETS: usize = 200;
+/// Doublings (and halvings) of the estimate allowed while bracketing `P` (a factor 2⁶⁴
+/// each way), and the largest `x` searched when neither a bound nor the torque caps `ṡ²`.
+const P_BRACKETS: usize = 64;
 const X_SEARCH_LIMIT: f64 = 1e150;
 /// Relative slack on the duration while bracketing and bisecting `P`: a timing that the rate
 /// bounds allow exactly (a straight line under its own profile's peaks) must not fail by
@@ -231,12 +231,17 @@ impl Grid {
                 return Err(PlanError::TooFastForRateBounds { duration_s });
             }
         }
+        let mut halvings = 0;
         while t_of(lo)? <= target {
-            lo *= 0.5;
-            brackets += 1;
-            if brackets > 2 * P_BRACKETS {
-                return Err(PlanError::NotPositive("wheel-torque bound"));
+            if halvings == P_BRACKETS {
+                // The torque does not bind (it vanishes along the whole path, as on a
+                // zero-disturbance path): the rate bounds alone set the timing.
+                let x = self.time_optimal(lo, bounds)?;
+                let stretch = (self.duration(&x) / duration_s).powi(2);
+                return Ok((x.iter().map(|v| v * stretch).collect(), lo * stretch));
             }
+            lo *= 0.5;
+            halvings += 1;
         }
         for _ in 0..P_BISECTIONS {
             let mid = 0.5 * (lo + hi);
@@ -358,6 +363,23 @@ mod tests {
             }
         }
         assert_eq!((x[0], x[n]), (0.0, 0.0));
+    }
+
+    /// No torque anywhere (a zero-disturbance path): the rate bounds alone set the timing,
+    /// the bound found is negligible, and the duration is still the one asked for.
+    #[test]
+    fn a_torque_free_path_is_timed_by_its_rate_bounds() {
+        let mut grid = pure_inertia(1.0, 2.0, 200);
+        for p in &mut grid.points {
+            p.a = [0.0; 3];
+        }
+        let bounds = RateBounds {
+            speed: vec![4.0],
+            acceleration: vec![16.0],
+        };
+        let (x, p) = grid.min_peak(1.5, 10.0, &bounds).unwrap();
+        assert!((grid.duration(&x) - 1.5).abs() < 1e-12);
+        assert!(p < 1e-15, "{p}");
     }
 
     #[test]
