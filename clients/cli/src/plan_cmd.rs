@@ -89,7 +89,8 @@ pub(crate) struct PlanArgs {
     /// within the model's joint velocity and acceleration limits.
     #[arg(long, default_value = "1", value_parser = parse_duration, allow_hyphen_values = true)]
     duration: DurationSpec,
-    /// Velocity profile along the path.
+    /// Velocity profile along the path, or `min-peak-torque`: the lowest peak wheel torque
+    /// within the constant-acceleration profile's joint-rate peaks.
     #[arg(long, value_enum, default_value_t = ProfileArg::ConstantAcceleration)]
     profile: ProfileArg,
     /// Largest sample spacing of the trajectory (s); at most

@@ -11,6 +11,7 @@
 //! - [`zero`]: zero-disturbance paths of redundant arms towards a joint goal (the paper's
 //!   method); [`steer`]: to an inertial end-effector goal with the spacecraft held or free
 //!   floating (Newton on the space of [`horizontal`] paths);
+//! - [`peak_timing`]: a fixed path timed for the lowest peak wheel torque over a duration;
 //! - [`arclength`]: any path reparameterised by joint arc length; [`chain`]: paths joined
 //!   with a stop at each junction;
 //! - [`ee`]: inertial end-effector kinematics and inverse kinematics; [`pose`]: the

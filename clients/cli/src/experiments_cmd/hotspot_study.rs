@@ -55,7 +55,7 @@ pub struct TimingResult {
 }
 
 /// Sample period (s) of the timing comparison: the minimum-peak timing switches `s̈`
-/// bang-bang (a dozen jumps of up to 3e3 rad/s² in `q̈` on the hot-spot path), which the
+/// bang-bang (11 jumps above 300 rad/s² in `q̈` on the hot-spot path, up to 3e3), which the
 /// simulator's per-step commands resolve at 0.25 ms (free-floating θ within 6e-5 of the
 /// planner's) but not at 1 ms (4e-3); both timings are compared at the same period.
 pub const TIMING_SAMPLE_PERIOD_S: f64 = 2.5e-4;
