@@ -365,6 +365,46 @@ mod tests {
         assert_eq!((x[0], x[n]), (0.0, 0.0));
     }
 
+    /// A spatial arm's torque is a 3-vector with `a` and `b` not parallel: the Euclidean
+    /// bound holds at both ends of every interval, and it is reached (the timing is tight).
+    #[test]
+    fn a_vector_torque_keeps_its_euclidean_bound() {
+        let n = 400;
+        let ds = 3.0 / n as f64;
+        let points: Vec<GridPoint> = (0..=n)
+            .map(|i| {
+                let s = i as f64 * ds;
+                GridPoint {
+                    a: [1.0 + 0.5 * s.cos(), 0.3 * s.sin(), 0.2],
+                    b: [0.1 * s, -0.7 * (2.0 * s).cos(), 0.4 * s.sin()],
+                    dq: vec![1.0],
+                    ddq: vec![0.0],
+                }
+            })
+            .collect();
+        let grid = Grid { ds, points };
+        let bounds = RateBounds {
+            speed: vec![5.0],
+            acceleration: vec![50.0],
+        };
+        let (x, p) = grid.min_peak(2.0, 1.0, &bounds).unwrap();
+        assert!((grid.duration(&x) - 2.0).abs() < 1e-9);
+        let mut worst = 0.0_f64;
+        for i in 0..n {
+            let u = (x[i + 1] - x[i]) / (2.0 * ds);
+            for k in [i, i + 1] {
+                let pt = &grid.points[k];
+                let tau: f64 = (0..3)
+                    .map(|c| (pt.a[c] * u + pt.b[c] * x[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(tau <= p * (1.0 + 1e-9), "{i} {k}: {tau} > {p}");
+                worst = worst.max(tau);
+            }
+        }
+        assert!(worst > p * (1.0 - 1e-6), "{worst} vs {p}");
+    }
+
     /// No torque anywhere (a zero-disturbance path): the rate bounds alone set the timing,
     /// the bound found is negligible, and the duration is still the one asked for.
     #[test]
