@@ -85,7 +85,7 @@ pub enum PlanError {
     )]
     NoRateLimits,
     #[error(
-        "no timing of this path lasts {duration_s} s within the joint-rate bounds of the \
+        "no timing of this path lasts {duration_s:e} s within the joint-rate bounds of the \
          minimum-peak timing"
     )]
     TooFastForRateBounds { duration_s: f64 },

@@ -244,3 +244,25 @@ fn bad_timings_are_typed_errors() {
         .is_err()
     );
 }
+
+/// The joint-rate bounds come from the profile at the grid points (and its samples), so a
+/// long sample period — three samples — neither fails nor changes the timing.
+#[test]
+fn a_long_sample_period_gives_the_same_timing() {
+    let m = shipped_model("table1_two_link");
+    let mut path = curved();
+    let mut bound = |period: f64| {
+        let t = Timing {
+            sample_period_s: period,
+            ..timing(1.0)
+        };
+        let (traj, r) =
+            min_peak_torque_trajectory(&m, &mut path, t, names(&m), MinPeakOptions::default())
+                .unwrap();
+        (traj.len(), r.torque_bound_nm)
+    };
+    let (n_fine, fine) = bound(1e-3);
+    let (n_coarse, coarse) = bound(0.5);
+    assert_eq!((n_fine, n_coarse), (1001, 3));
+    assert!((fine - coarse).abs() <= 1e-9 * fine, "{fine} vs {coarse}");
+}

@@ -27,7 +27,9 @@ use serde::Serialize;
 use crate::error::PlanError;
 use crate::metrics::wheel_history;
 use crate::path::JointPath;
+use crate::profile::Profile;
 use crate::trajectory::{Timing, Trajectory, sample_count, time_parameterize};
+use edm_numeric::Side;
 use solver::{Grid, GridPoint, RateBounds};
 
 /// Grid intervals along the path: the constraints hold at the grid points, between them to
@@ -121,11 +123,19 @@ pub fn min_peak_torque_trajectory(
     let count = sample_count(&timing)?;
     let reference = time_parameterize(path, timing, joint_names.clone())?;
     let n = model.dof();
+    let grid = torque_grid(model, path, options.intervals)?;
     let peak_of = |rows: &[Vec<f64>], j: usize| rows.iter().map(|r| r[j].abs()).fold(0.0, f64::max);
     let bounds = if options.keep_reference_rates {
+        // The profile's peaks at the grid points and at its samples, whichever is larger:
+        // few samples (a long period) would otherwise miss the peaks.
+        let on_grid = reference_peaks(&grid, timing.profile, path.length(), timing.duration_s);
         RateBounds {
-            speed: (0..n).map(|j| peak_of(&reference.qd, j)).collect(),
-            acceleration: (0..n).map(|j| peak_of(&reference.qdd, j)).collect(),
+            speed: (0..n)
+                .map(|j| peak_of(&reference.qd, j).max(on_grid.speed[j]))
+                .collect(),
+            acceleration: (0..n)
+                .map(|j| peak_of(&reference.qdd, j).max(on_grid.acceleration[j]))
+                .collect(),
         }
     } else {
         RateBounds {
@@ -138,7 +148,6 @@ pub fn min_peak_torque_trajectory(
         .iter()
         .map(|h| norm(h.wheel_torque_b))
         .fold(0.0, f64::max);
-    let grid = torque_grid(model, path, options.intervals)?;
     let hint = if reference_peak > 0.0 {
         reference_peak
     } else {
@@ -158,6 +167,43 @@ pub fn min_peak_torque_trajectory(
             peak_torque_nm: peak,
         },
     ))
+}
+
+/// Bisection steps inverting a profile's `u(τ)` (resolution 2⁻⁶⁰ in τ).
+const TAU_BISECTIONS: usize = 60;
+
+/// Each joint's largest `|q̇_j|` and `|q̈_j|` at the grid points when `profile` traverses the
+/// path (length `l`, rad) in `duration` s: `s = l u(τ)`, `τ = t/T`, `u` inverted by bisection
+/// (it increases); both one-sided `u''` where it jumps.
+fn reference_peaks(grid: &Grid, profile: Profile, l: f64, duration: f64) -> RateBounds {
+    let n = grid.points.first().map_or(0, |p| p.dq.len());
+    let mut out = RateBounds {
+        speed: vec![0.0; n],
+        acceleration: vec![0.0; n],
+    };
+    for (i, p) in grid.points.iter().enumerate() {
+        let target = (i as f64 * grid.ds / l).clamp(0.0, 1.0);
+        let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+        for _ in 0..TAU_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            if profile.scaling(mid, Side::Left).0 < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        for side in [Side::Left, Side::Right] {
+            let (_, du, ddu) = profile.scaling(0.5 * (lo + hi), side);
+            let sd = l * du / duration;
+            let sdd = l * ddu / (duration * duration);
+            for j in 0..n {
+                out.speed[j] = out.speed[j].max((p.dq[j] * sd).abs());
+                let a = p.ddq[j] * sd * sd + p.dq[j] * sdd;
+                out.acceleration[j] = out.acceleration[j].max(a.abs());
+            }
+        }
+    }
+    out
 }
 
 /// `count` evenly spaced samples over `[0, duration]` of the grid timing `x` (constant `s̈`
