@@ -6,13 +6,13 @@
 //! rate) and `b = τ_w,b(q, q', q'')` (its derivative along the path). For a torque bound `P`
 //! the time-optimal rest-to-rest timing under `|τ| ≤ P` lasts `T(P)`, which falls as `P`
 //! grows; the bisection on `P` with `T(P) = T` gives the timing of duration `T` with the
-//! lowest peak torque ([`solver`]). It slows the motion where the path turns sharply and
-//! speeds it elsewhere.
+//! lowest peak torque ([`solver`]): it slows the motion where the torque would peak (where
+//! the path turns sharply at speed) and speeds it elsewhere.
 //!
 //! Along a zero-disturbance line `a` vanishes and the torque alone would let the path speed
 //! grow without limit, so the timing also keeps each joint's speed and acceleration within
-//! the peaks of a reference profile over the same duration (by default the
-//! constant-acceleration one): it never moves a joint faster, or accelerates it harder, than
+//! the peaks of a reference profile over the same duration (`Timing::profile`; `edm plan
+//! --profile min-peak-torque` uses the constant-acceleration one): it never moves a joint faster, or accelerates it harder, than
 //! the reference does, and so `--duration auto` (sized by the joint-rate limits) is never
 //! longer for it. Both constraints scale with `1/T²` together, so the timing for another
 //! duration is this one time-scaled: the rate-limit scaling of
@@ -32,8 +32,8 @@ use crate::trajectory::{Timing, Trajectory, sample_count, time_parameterize};
 use edm_numeric::Side;
 use solver::{Grid, GridPoint, RateBounds};
 
-/// Grid intervals along the path: the constraints hold at the grid points, between them to
-/// `O(ds)` (the timed trajectory's peak is measured on its samples, [`MinPeakReport`]).
+/// Grid intervals along the path: the constraints hold at both ends of every interval,
+/// between them to `O(ds)` (the timed trajectory's peak is measured on its samples, [`MinPeakReport`]).
 pub const DEFAULT_INTERVALS: usize = 4000;
 
 /// Settings of [`min_peak_torque_trajectory`].
