@@ -363,6 +363,24 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
         self.wake(subscribers)
     }
 
+    /// Like [`StreamPublisher::publish`], copying `value` straight from where it is into
+    /// shared memory (one `memcpy`, no stack temporary): for large payloads kept by the
+    /// caller, such as the 9 KiB disturbance report.
+    pub fn publish_ref(&self, value: &T) -> Result<Published, PublishError>
+    where
+        T: Copy,
+    {
+        let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+        // SAFETY: the destination is the loaned, properly aligned, exclusively owned payload
+        // slot of one T; the source is a valid T (Copy: a bitwise copy is a valid value) in
+        // the caller's memory, which cannot overlap the freshly loaned slot.
+        unsafe { core::ptr::copy_nonoverlapping(value, sample.payload_mut().as_mut_ptr(), 1) };
+        // SAFETY: initialised just above.
+        let sample = unsafe { sample.assume_init() };
+        let subscribers = sample.send().map_err(PublishError::Send)?;
+        self.wake(subscribers)
+    }
+
     /// Loans a sample, default-initialises it in place (`PlacementDefault`, no stack
     /// temporary), lets `write` fill it, sends it and wakes the consumers: zero copies.
     pub fn publish_with<F: FnOnce(&mut T)>(&self, write: F) -> Result<Published, PublishError>

@@ -157,6 +157,31 @@ fn publish_with_writes_large_payloads_in_place() {
 }
 
 #[test]
+fn publish_ref_copies_every_byte_of_a_large_payload() {
+    let domain = TestDomain::new().unwrap();
+    let (producer, consumer) = nodes(&domain);
+    let mut settings = StreamSettings::latest_value();
+    settings.max_subscribers = 2;
+    settings.max_publishers = 1;
+    let publisher =
+        StreamPublisher::<Large>::create(&producer, "edm/test/large-ref", &settings).unwrap();
+    let subscriber =
+        StreamSubscriber::<Large>::create(&consumer, "edm/test/large-ref", &settings).unwrap();
+    let mut value = Box::new(Large {
+        seq: 9,
+        data: [0.0; 65536],
+    });
+    for (i, x) in value.data.iter_mut().enumerate() {
+        *x = i as f64 * 0.5 - 7.0;
+    }
+    publisher.publish_ref(&value).unwrap();
+    let same = subscriber
+        .take_latest_with(|got| got.seq == 9 && got.data == value.data)
+        .unwrap();
+    assert_eq!(same, Some(true));
+}
+
+#[test]
 fn waitset_wakes_on_publish_and_reports_a_missed_deadline() {
     let domain = TestDomain::new().unwrap();
     let (producer, consumer) = nodes(&domain);

@@ -130,7 +130,7 @@ impl Loop<'_> {
         }
         let outcome = cycle.step(t0);
         if outcome.report_fresh {
-            self.ports.reports.publish(*cycle.report())?;
+            self.ports.reports.publish_ref(cycle.report())?;
         }
         self.ports.wheels.publish(*cycle.wheel_command())?;
         for w in cycle.warnings() {

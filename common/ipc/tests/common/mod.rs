@@ -29,7 +29,7 @@ impl Sample {
 }
 
 /// A large payload written in place.
-#[derive(Debug, ZeroCopySend, PlacementDefault)]
+#[derive(Debug, Clone, Copy, ZeroCopySend, PlacementDefault)]
 #[repr(C)]
 #[type_name("edm.test.Large.v1")]
 pub struct Large {
