@@ -1,10 +1,10 @@
 //! The timer loop's watchdog (`services/disturbance/src/runner.rs`, `timer_waitset`): twice in
 //! the long fault-injection runs a service's loop thread blocked in its WaitSet for ever while
 //! its timer no longer woke it. Here the same is made on purpose — the real `edm-disturbance`
-//! (built-in config: 1 kHz, `wait = "waitset"`) has its timerfd closed behind its loop's back
-//! with gdb — and the loop must go on: its health counts cycles again, the periods it missed
-//! are counted as slips (at least the watchdog's 1 s = 1 000 periods), the error names what
-//! happened, and SIGTERM still ends it with exit code 0.
+//! (built-in config: 1 kHz, `wait = "waitset"`) has its timerfd replaced by `/dev/null`
+//! behind its loop's back with gdb — and the loop must go on: its health counts cycles again,
+//! the periods it missed are counted as slips (at least the watchdog's 1 s = 1 000 periods),
+//! the error names what happened, and SIGTERM still ends it with exit code 0.
 //!
 //! Needs `gdb` (it fails, naming it, when gdb is missing or may not attach).
 #![allow(clippy::unwrap_used)]
@@ -62,13 +62,18 @@ fn a_timer_closed_behind_the_loop_is_replaced_and_the_loop_goes_on() {
     assert_eq!(fds.len(), 1, "the loop's one timerfd: {fds:?}");
     let out = std::process::Command::new("gdb")
         .args(["-batch", "-p", &pid.to_string()])
-        .args(["-ex", &format!("call (int)close({})", fds[0])])
+        // dup2 over the timerfd rather than close it: the timer's file is released (so the
+        // WaitSet's epoll forgets it and the loop stops being woken, as in the lost-timer
+        // fault) and, in the same stop, its number becomes the service's /dev/null stdin, so
+        // no other thread (the janitor lists directories every 250 ms) can be handed that
+        // number and then have it read, detached or closed as the old timer.
+        .args(["-ex", &format!("call (int)dup2(0, {})", fds[0])])
         .output()
         .unwrap_or_else(|e| panic!("this test needs gdb (apt install gdb): {e}"));
     let said = String::from_utf8_lossy(&out.stdout);
     assert!(
-        said.contains("= 0"),
-        "gdb could not close the timerfd (is ptrace allowed?): {said}\n{}",
+        said.contains(&format!("= {}", fds[0])),
+        "gdb could not replace the timerfd (is ptrace allowed?): {said}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
 
