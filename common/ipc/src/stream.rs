@@ -653,11 +653,6 @@ impl<T: Debug + ZeroCopySend + 'static> PolledSubscriber<T> {
         })
     }
 
-    /// The stream name.
-    pub fn name(&self) -> &str {
-        self.services.name.as_str()
-    }
-
     /// Calls `read` on every queued sample, oldest first; returns how many there were.
     pub fn poll_all<F: FnMut(&T)>(&self, read: F) -> Result<usize, StreamReceiveError> {
         poll_all(&self.subscriber, read)

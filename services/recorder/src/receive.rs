@@ -114,11 +114,6 @@ impl<T: Recorded> Port<T> {
         })
     }
 
-    /// The topic it subscribes.
-    pub fn subscriber_topic(&self) -> Topic {
-        T::TOPIC
-    }
-
     /// Takes every queued sample into the spool.
     fn take(&self, clock: &Clock, spool: &mut SpoolSender) -> Result<usize, StreamReceiveError> {
         let mut counts = self.counts.get();
