@@ -89,6 +89,11 @@ pub enum PlanError {
          minimum-peak timing"
     )]
     TooFastForRateBounds { duration_s: f64 },
+    #[error(
+        "a {duration_s:e} s timing of this path is beyond floating-point range: the reference \
+         profile's joint accelerations underflow to zero; give a shorter duration"
+    )]
+    DurationUnderflows { duration_s: f64 },
 }
 
 impl PlanError {

@@ -224,6 +224,17 @@ fn bad_timings_are_typed_errors() {
         .unwrap_err();
         assert!(matches!(e, PlanError::NotPositive(_)), "{e}");
     }
+    // Accelerations ∝ 1/T² underflow long before the duration overflows: named, not
+    // reported as a rate bound no timing meets.
+    let long = Timing {
+        duration_s: 1e300,
+        profile: Profile::ConstantAcceleration,
+        sample_period_s: 1e298,
+    };
+    let e = min_peak_torque_trajectory(&m, &mut path, long, names(&m), MinPeakOptions::default())
+        .unwrap_err();
+    assert!(matches!(e, PlanError::DurationUnderflows { .. }), "{e}");
+    assert!(e.to_string().contains("underflow"), "{e}");
     let few = MinPeakOptions {
         intervals: 1,
         ..MinPeakOptions::default()

@@ -39,7 +39,8 @@ pub fn plan_error_status(e: &PlanError) -> PlanStatus {
         | PlanError::SpatialGoalNeedsZ
         | PlanError::NoRateLimits
         | PlanError::TooManySamples { .. }
-        | PlanError::AlreadyAtGoal { .. } => PlanStatus::InvalidRequest,
+        | PlanError::AlreadyAtGoal { .. }
+        | PlanError::DurationUnderflows { .. } => PlanStatus::InvalidRequest,
         PlanError::Unsupported { .. } => PlanStatus::Unsupported,
         PlanError::OutOfReach { .. } | PlanError::OffPlane { .. } => PlanStatus::OutOfReach,
         PlanError::IkFailed { .. }

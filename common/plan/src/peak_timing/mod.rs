@@ -143,6 +143,13 @@ pub fn min_peak_torque_trajectory(
             acceleration: vec![f64::INFINITY; n],
         }
     };
+    // A joint that moves has a positive speed peak; an acceleration peak of zero beside it
+    // is an underflow (rates ∝ 1/T, accelerations ∝ 1/T²), not a bound to time against.
+    if (0..n).any(|j| bounds.speed[j] > 0.0 && bounds.acceleration[j] == 0.0) {
+        return Err(PlanError::DurationUnderflows {
+            duration_s: timing.duration_s,
+        });
+    }
     let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     let reference_peak = wheel_history(model, &reference)?
         .iter()
