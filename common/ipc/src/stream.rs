@@ -446,9 +446,10 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
 /// [`StreamSubscriber::take_wakeups`]. Timer-paced use: `poll_*` read the queue only.
 #[derive(Debug)]
 pub struct StreamSubscriber<T: Debug + ZeroCopySend + 'static> {
-    subscriber: Subscriber<Ipc, T, ()>,
     listener: Listener<Ipc>,
-    services: Services<T>,
+    /// The queue and the stream's services (dropped last, as before the listener existed
+    /// on its own): what a subscriber without a listener has.
+    polled: PolledSubscriber<T>,
     wakeups: Cell<Wakeups>,
 }
 
@@ -482,24 +483,22 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
                 name: name.to_owned(),
                 source,
             })?;
-        let subscriber = subscribe(&services, name, buffer)?;
         Ok(Self {
-            subscriber,
             listener,
-            services,
+            polled: PolledSubscriber::on(services, name, buffer)?,
             wakeups: Cell::new(Wakeups::default()),
         })
     }
 
     /// The stream name.
     pub fn name(&self) -> &str {
-        self.services.name.as_str()
+        self.polled.services.name.as_str()
     }
 
     /// The settings the stream's services really have (see
     /// [`StreamPublisher::service_settings`]).
     pub fn service_settings(&self) -> StreamSettings {
-        self.services.settings()
+        self.polled.services.settings()
     }
 
     /// The listener that wakes this subscriber.
@@ -596,6 +595,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
     ) -> Result<Option<R>, StreamReceiveError> {
         let mut latest = None;
         while let Some(sample) = self
+            .polled
             .subscriber
             .receive()
             .map_err(StreamReceiveError::Receive)?
@@ -609,19 +609,20 @@ impl<T: Debug + ZeroCopySend + 'static> StreamSubscriber<T> {
     /// Calls `read` on every queued sample, oldest first, without draining the wake-ups;
     /// returns how many there were.
     pub fn poll_all<F: FnMut(&T)>(&self, read: F) -> Result<usize, StreamReceiveError> {
-        poll_all(&self.subscriber, read)
+        self.polled.poll_all(read)
     }
 
     /// True when samples are queued (does not drain anything).
     pub fn has_samples(&self) -> Result<bool, StreamReceiveError> {
-        self.subscriber
+        self.polled
+            .subscriber
             .has_samples()
             .map_err(|e| StreamReceiveError::Receive(ReceiveError::ConnectionFailure(e)))
     }
 
     /// Publishers currently connected to the stream (0: the producer is gone).
     pub fn publisher_count(&self) -> usize {
-        self.services.pubsub.dynamic_config().number_of_publishers()
+        self.polled.publisher_count()
     }
 }
 
@@ -646,7 +647,25 @@ impl<T: Debug + ZeroCopySend + 'static> PolledSubscriber<T> {
         buffer: usize,
     ) -> Result<Self, StreamCreateError> {
         let services = Services::<T>::open_or_create(node, name, settings, StreamEnd::Subscriber)?;
-        let subscriber = subscribe(&services, name, buffer)?;
+        Self::on(services, name, buffer)
+    }
+
+    /// A subscriber of the opened `services` queueing `buffer` samples: at most the
+    /// service's `subscriber_max_buffer_size`, at least one.
+    fn on(services: Services<T>, name: &str, buffer: usize) -> Result<Self, StreamCreateError> {
+        let subscriber = services
+            .pubsub
+            .subscriber_builder()
+            .buffer_size(
+                buffer
+                    .min(services.pubsub.static_config().subscriber_max_buffer_size())
+                    .max(1),
+            )
+            .create()
+            .map_err(|source| StreamCreateError::Subscriber {
+                name: name.to_owned(),
+                source,
+            })?;
         Ok(Self {
             subscriber,
             services,
@@ -654,49 +673,23 @@ impl<T: Debug + ZeroCopySend + 'static> PolledSubscriber<T> {
     }
 
     /// Calls `read` on every queued sample, oldest first; returns how many there were.
-    pub fn poll_all<F: FnMut(&T)>(&self, read: F) -> Result<usize, StreamReceiveError> {
-        poll_all(&self.subscriber, read)
+    pub fn poll_all<F: FnMut(&T)>(&self, mut read: F) -> Result<usize, StreamReceiveError> {
+        let mut count = 0;
+        while let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(StreamReceiveError::Receive)?
+        {
+            read(sample.payload());
+            count += 1;
+        }
+        Ok(count)
     }
 
     /// Publishers currently connected to the stream (0: the producer is gone).
     pub fn publisher_count(&self) -> usize {
         self.services.pubsub.dynamic_config().number_of_publishers()
     }
-}
-
-/// A subscriber of `services` queueing `buffer` samples: at most the service's
-/// `subscriber_max_buffer_size`, at least one.
-fn subscribe<T: Debug + ZeroCopySend + 'static>(
-    services: &Services<T>,
-    name: &str,
-    buffer: usize,
-) -> Result<Subscriber<Ipc, T, ()>, StreamCreateError> {
-    services
-        .pubsub
-        .subscriber_builder()
-        .buffer_size(
-            buffer
-                .min(services.pubsub.static_config().subscriber_max_buffer_size())
-                .max(1),
-        )
-        .create()
-        .map_err(|source| StreamCreateError::Subscriber {
-            name: name.to_owned(),
-            source,
-        })
-}
-
-/// Calls `read` on every sample queued at `subscriber`, oldest first; returns how many.
-fn poll_all<T: Debug + ZeroCopySend + 'static, F: FnMut(&T)>(
-    subscriber: &Subscriber<Ipc, T, ()>,
-    mut read: F,
-) -> Result<usize, StreamReceiveError> {
-    let mut count = 0;
-    while let Some(sample) = subscriber.receive().map_err(StreamReceiveError::Receive)? {
-        read(sample.payload());
-        count += 1;
-    }
-    Ok(count)
 }
 
 impl<T: Debug + ZeroCopySend + 'static> FileDescriptorBased for StreamSubscriber<T> {
