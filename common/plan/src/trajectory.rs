@@ -103,24 +103,39 @@ pub fn time_parameterize(
         .map(|&tau| crate::profile::eval(timing.profile, tau))
         .collect();
     let mut s_values: Vec<f64> = evals.iter().map(|e| (l * e.0).clamp(0.0, l)).collect();
-    // Monotone (rounding) and exactly L at the end.
-    for k in 1..count {
+    s_values[count - 1] = l;
+    let t: Vec<f64> = taus.iter().map(|tau| tau * t_total).collect();
+    let rates: Vec<(f64, f64)> = evals
+        .iter()
+        .map(|&(_, du, ddu)| (l * du / t_total, l * ddu / (t_total * t_total)))
+        .collect();
+    sample_timed_path(path, t, s_values, &rates, joint_names)
+}
+
+/// `path` at the path parameters `s_values` reached at the times `t` (s) with path rates
+/// `rates[k] = (ṡ, s̈)`: `q̇ = q'(s) ṡ`, `q̈ = q''(s) ṡ² + q'(s) s̈`. The path parameters
+/// are made monotone first (rounding may leave one a hair below the one before); the
+/// callers fix the ends.
+pub(crate) fn sample_timed_path(
+    path: &mut dyn JointPath,
+    t: Vec<f64>,
+    mut s_values: Vec<f64>,
+    rates: &[(f64, f64)],
+    joint_names: Vec<String>,
+) -> Result<Trajectory, PlanError> {
+    for k in 1..s_values.len() {
         s_values[k] = s_values[k].max(s_values[k - 1]);
     }
-    s_values[count - 1] = l;
     let points = path.sample(&s_values)?;
+    let count = points.len();
     let mut traj = Trajectory {
         joint_names,
-        t: Vec::with_capacity(count),
+        t,
         q: Vec::with_capacity(count),
         qd: Vec::with_capacity(count),
         qdd: Vec::with_capacity(count),
     };
-    for (k, p) in points.into_iter().enumerate() {
-        let (_, du, ddu) = evals[k];
-        let sd = l * du / t_total;
-        let sdd = l * ddu / (t_total * t_total);
-        traj.t.push(taus[k] * t_total);
+    for (p, &(sd, sdd)) in points.into_iter().zip(rates) {
         traj.qd.push(p.dq.iter().map(|d| d * sd).collect());
         traj.qdd.push(
             p.ddq

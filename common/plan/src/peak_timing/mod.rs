@@ -28,7 +28,7 @@ use crate::error::PlanError;
 use crate::metrics::wheel_history;
 use crate::path::JointPath;
 use crate::profile::Profile;
-use crate::trajectory::{Timing, Trajectory, sample_count, time_parameterize};
+use crate::trajectory::{Timing, Trajectory, sample_count, sample_timed_path, time_parameterize};
 use edm_numeric::Side;
 use solver::{Grid, GridPoint, RateBounds};
 
@@ -247,30 +247,10 @@ fn resample(
         s_values.push(s.clamp(0.0, l));
         rates.push((sd.max(0.0), u));
     }
-    for k in 1..count {
-        s_values[k] = s_values[k].max(s_values[k - 1]);
-    }
-    let points = path.sample(&s_values)?;
-    let mut traj = Trajectory {
-        joint_names,
-        t: Vec::with_capacity(count),
-        q: Vec::with_capacity(count),
-        qd: Vec::with_capacity(count),
-        qdd: Vec::with_capacity(count),
-    };
-    for (k, p) in points.into_iter().enumerate() {
-        let (sd, sdd) = rates[k];
-        traj.t.push(duration * k as f64 / (count - 1) as f64);
-        traj.qd.push(p.dq.iter().map(|d| d * sd).collect());
-        traj.qdd.push(
-            p.ddq
-                .iter()
-                .zip(&p.dq)
-                .map(|(dd, d)| dd * sd * sd + d * sdd)
-                .collect(),
-        );
-        traj.q.push(p.q);
-    }
+    let t = (0..count)
+        .map(|k| duration * k as f64 / (count - 1) as f64)
+        .collect();
+    let traj = sample_timed_path(path, t, s_values, &rates, joint_names)?;
     if let Some(index) = traj.qdd.iter().flatten().position(|v| !v.is_finite()) {
         return Err(PlanError::NotFinite {
             what: "the timed trajectory",
