@@ -276,26 +276,41 @@ fn apply_q<F: Fma>(a: &[f64], ld: usize, rows: usize, m: usize, betas: &[f64], x
     }
 }
 
-/// `Q e_j` for `j = k..n`, written as consecutive columns of `block` ((n − k) × n values):
-/// the identity columns with every reflector applied, last first, one reflector at a time
-/// over the whole block.
+/// `Q e_j` for `j = k..n`, written as consecutive columns of `block` ((n − k) × n values).
+///
+/// There are such columns only when `n > 3`, so `k = 3` reflectors. In the compact WY form
+/// `Q = H_0 H_1 H_2 = I − V T Vᵀ` (`V` the reflectors' vectors `v_j`, zero above row j;
+/// `T` upper triangular, `T_jj = β_j`, `T_01 = −β_0 β_1 v_0·v_1`, `T_12 = −β_1 β_2 v_1·v_2`,
+/// `T_02 = −β_2 (β_0 v_0·v_2 + T_01 v_1·v_2)`; LAPACK's `dlarft`), so
+/// `Q e_c = e_c − V (T w_c)` with `w_c` row c of `V`. Three dot products, then every entry is
+/// three independent multiply-adds: applying the reflectors one after another to each
+/// column instead chains three dot products and updates per column.
 #[inline(always)]
 fn trailing_q_columns<F: Fma>(qr: &[f64], n: usize, k: usize, betas: &[f64; 3], block: &mut [f64]) {
-    block.fill(0.0);
-    for (c, col) in block.chunks_exact_mut(n).enumerate() {
-        col[k + c] = 1.0;
+    if n <= k {
+        return;
     }
-    for r in (0..k).rev() {
-        let beta = betas[r];
-        if beta == 0.0 {
-            continue;
+    debug_assert_eq!(k, 3, "trailing columns exist only for n > 3");
+    let (v0, v1, v2) = (&qr[..n], &qr[n..2 * n], &qr[2 * n..3 * n]);
+    let d01 = dot_slices::<F>(&v0[1..], &v1[1..]);
+    let d02 = dot_slices::<F>(&v0[2..], &v2[2..]);
+    let d12 = dot_slices::<F>(&v1[2..], &v2[2..]);
+    let [b0, b1, b2] = *betas;
+    let t01 = -b0 * b1 * d01;
+    let t12 = -b1 * b2 * d12;
+    let t02 = -b2 * F::madd(b0, d02, t01 * d12);
+    for (c, col) in block.chunks_exact_mut(n).enumerate() {
+        let r = k + c;
+        let (w0, w1, w2) = (v0[r], v1[r], v2[r]);
+        let y0 = F::madd(b0, w0, F::madd(t01, w1, t02 * w2));
+        let y1 = F::madd(b1, w1, t12 * w2);
+        let y2 = b2 * w2;
+        col[0] = -(v0[0] * y0);
+        col[1] = -F::madd(v0[1], y0, v1[1] * y1);
+        for i in 2..n {
+            col[i] = -F::madd(v0[i], y0, F::madd(v1[i], y1, v2[i] * y2));
         }
-        let v = &qr[r * n + r..r * n + n];
-        for col in block.chunks_exact_mut(n) {
-            let x = &mut col[r..];
-            let f = beta * dot_slices::<F>(v, x);
-            sub_scaled::<F>(x, f, v);
-        }
+        col[r] += 1.0;
     }
 }
 
