@@ -301,7 +301,7 @@ typedef struct edm_wheel_command {
     uint64_t command_stamp_ns; /* stamp_ns of that command [ns] */
     uint64_t compute_stamp_ns; /* when it was computed, CLOCK_MONOTONIC [ns] */
     uint64_t cycle; /* the service cycle that computed it, from 1; one wheel command per cycle, so a gap is a missed wheel command */
-    uint64_t telemetry_stamp_ns; /* stamp_ns of the wheel telemetry this cycle took over before computing; 0 when no new telemetry had arrived (what a replay offers the cycle) [ns] */
+    uint64_t telemetry_stamp_ns; /* stamp_ns of the wheel telemetry this cycle took over before commanding the wheels; 0 when no new telemetry had arrived (what a replay offers the cycle) [ns] */
     uint32_t wheel_count; /* wheels used in the wheel-indexed arrays */
     uint8_t output_mode; /* feedforward, or safe_zero when commands are stale {OutputMode} */
     uint8_t reserved[3]; /* reserved: write zeros, ignore when reading */

@@ -145,23 +145,20 @@ impl DisturbanceCycle {
         self.pending_telemetry = Some(*telemetry);
     }
 
-    /// Runs one cycle at `now_ns`: integrates the wheel estimate, computes the newest
-    /// accepted command (or the safe output when commands are stale) and fills the outputs.
+    /// Runs one cycle at `now_ns`: [`DisturbanceCycle::step_report`], then
+    /// [`DisturbanceCycle::step_wheels`] (what a loop that publishes the report between the
+    /// two does, with the same result).
     pub fn step(&mut self, now_ns: u64) -> StepOutcome {
-        self.warning_count = 0;
-        if let Some(last) = self.last_step_ns {
-            self.wheels
-                .integrate(now_ns.saturating_sub(last) as f64 * 1e-9);
-        }
-        // Which telemetry this cycle used, so a replay offers exactly that one.
-        self.wheel_command.telemetry_stamp_ns = 0;
-        if let Some(t) = self.pending_telemetry.take() {
-            self.wheels.follow(&t);
-            self.wheel_command.telemetry_stamp_ns = t.stamp_ns;
-        }
-        self.last_step_ns = Some(now_ns);
-        self.health.cycles += 1;
+        let report_fresh = self.step_report(now_ns);
+        let mode = self.step_wheels(now_ns);
+        StepOutcome { report_fresh, mode }
+    }
 
+    /// The first half of a cycle at `now_ns`: the staleness of the commands and the
+    /// computation of the newest accepted one. Returns true when the report is fresh — it
+    /// depends on nothing [`DisturbanceCycle::step_wheels`] does, so a loop publishes it
+    /// at once and reads the wheel telemetry only afterwards (off the command → report path).
+    pub fn step_report(&mut self, now_ns: u64) -> bool {
         let age_ns = self.command_age_ns(now_ns);
         let stale_now = age_ns > self.stale_timeout_ns;
         if stale_now && !self.stale {
@@ -190,6 +187,27 @@ impl DisturbanceCycle {
             }
             report_fresh = self.compute(&cmd, now_ns);
         }
+        report_fresh
+    }
+
+    /// The second half of a cycle at `now_ns`, after [`DisturbanceCycle::step_report`]:
+    /// integrates the wheel estimate up to now, takes over the telemetry offered since the
+    /// last step, and commands the wheels (the feedforward torque, or the safe output when
+    /// commands are stale or the computation failed). Returns the output mode.
+    pub fn step_wheels(&mut self, now_ns: u64) -> OutputMode {
+        self.warning_count = 0;
+        if let Some(last) = self.last_step_ns {
+            self.wheels
+                .integrate(now_ns.saturating_sub(last) as f64 * 1e-9);
+        }
+        // Which telemetry this cycle used, so a replay offers exactly that one.
+        self.wheel_command.telemetry_stamp_ns = 0;
+        if let Some(t) = self.pending_telemetry.take() {
+            self.wheels.follow(&t);
+            self.wheel_command.telemetry_stamp_ns = t.stamp_ns;
+        }
+        self.last_step_ns = Some(now_ns);
+        self.health.cycles += 1;
         // The feedforward torque holds between commands; the limits and the saturation
         // monitor see it every cycle at the present wheel speeds.
         let mode = if self.stale || self.last_accept_ns.is_none() || !self.last_compute_ok {
@@ -207,7 +225,7 @@ impl DisturbanceCycle {
         }
         self.finish_wheel_command(now_ns, mode);
         self.health.output_mode = mode.code();
-        StepOutcome { report_fresh, mode }
+        mode
     }
 
     /// How old the newest accepted command is at `now_ns` (ns): since its receipt (since the

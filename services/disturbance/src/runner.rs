@@ -125,13 +125,15 @@ impl Loop<'_> {
         let t0 = now_ns();
         let cycle = &mut self.cycle;
         commands.poll_all(|c| cycle.offer_command(c, t0))?;
+        // The report first: it does not depend on the wheels, and the telemetry read
+        // (≈ 0.2 µs even when nothing is queued) stays off the command → report path.
+        if cycle.step_report(t0) {
+            self.ports.reports.publish_ref(cycle.report())?;
+        }
         if let Some(t) = self.ports.telemetry.poll_latest()? {
             cycle.offer_telemetry(&t);
         }
-        let outcome = cycle.step(t0);
-        if outcome.report_fresh {
-            self.ports.reports.publish_ref(cycle.report())?;
-        }
+        cycle.step_wheels(t0);
         self.ports.wheels.publish(*cycle.wheel_command())?;
         for w in cycle.warnings() {
             self.ports.warnings.publish(*w)?;

@@ -277,3 +277,51 @@ fn the_wheel_estimate_integrates_torque_and_follows_telemetry() {
     let j = config.wheels.wheels()[0].rotor_inertia;
     assert_eq!(cycle.wheel_command().speed_rad_s[0], 2.5 / j);
 }
+
+/// The loop publishes the report between the two halves of a cycle and reads the telemetry
+/// only then; a replay offers the telemetry first and calls `step`. Both must give the same
+/// outputs, bit for bit, cycle after cycle (fresh, repeated and stale commands, telemetry
+/// now and then), or a recording would not replay.
+#[test]
+fn telemetry_read_between_the_halves_gives_what_step_gives() {
+    let (mut whole, config) = setup();
+    let (mut split, _) = setup();
+    let mut t = WheelTelemetry::ZERO;
+    t.wheel_count = config.wheels.len() as u32;
+    let stale = config.loop_settings.stale_timeout_ns;
+    let mut now = 1_000_000;
+    let bytes = |c: &DisturbanceCycle| {
+        let (mut r, w) = (*c.report(), *c.wheel_command());
+        // The computation's own clock readings differ between any two runs.
+        (r.compute_stamp_ns, r.compute_time_ns) = (0, 0);
+        (format!("{r:?}"), format!("{w:?}"), c.warnings().len())
+    };
+    for k in 0..40u64 {
+        // Commands for most cycles, a pause long enough to go stale in the middle.
+        if !(15..20).contains(&k) {
+            let c = cmd_stamped(k + 1, now);
+            whole.offer_command(&c, now);
+            split.offer_command(&c, now);
+        }
+        let telemetry = k % 7 == 3;
+        if telemetry {
+            t.stamp_ns = now;
+            t.momentum_nms[0] = 0.1 * k as f64;
+            whole.offer_telemetry(&t);
+        }
+        let out = whole.step(now);
+        let fresh = split.step_report(now);
+        if telemetry {
+            split.offer_telemetry(&t);
+        }
+        let mode = split.step_wheels(now);
+        assert_eq!((fresh, mode), (out.report_fresh, out.mode), "cycle {k}");
+        assert_eq!(bytes(&split), bytes(&whole), "cycle {k}");
+        assert_eq!(split.events(), whole.events(), "cycle {k}");
+        now += if k == 16 { 2 * stale } else { 1_000_000 };
+    }
+    assert_eq!(
+        format!("{:?}", split.health(now)),
+        format!("{:?}", whole.health(now))
+    );
+}

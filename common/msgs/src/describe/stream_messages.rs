@@ -111,8 +111,8 @@ fn wheel_command() -> MessageDesc {
                  gap is a missed wheel command",
             ),
             field!(T, telemetry_stamp_ns).unit(NS).means(
-                "stamp_ns of the wheel telemetry this cycle took over before computing; 0 when \
-                 no new telemetry had arrived (what a replay offers the cycle)",
+                "stamp_ns of the wheel telemetry this cycle took over before commanding the \
+                 wheels; 0 when no new telemetry had arrived (what a replay offers the cycle)",
             ),
             field!(T, wheel_count).means("wheels used in the wheel-indexed arrays"),
             field!(T, output_mode)

@@ -82,8 +82,8 @@ pub struct WheelCommand {
     /// The service's cycle that computed it, from 1; one wheel command per cycle, so a gap
     /// is a wheel command a subscriber missed (v2).
     pub cycle: u64,
-    /// `stamp_ns` of the wheel telemetry this cycle took over before computing (ns,
-    /// the telemetry's own stamp); 0 when no new telemetry had arrived (v2).
+    /// `stamp_ns` of the wheel telemetry this cycle took over before commanding the wheels
+    /// (ns, the telemetry's own stamp); 0 when no new telemetry had arrived (v2).
     pub telemetry_stamp_ns: u64,
     pub wheel_count: u32,
     /// [`crate::OutputMode`] code.
