@@ -188,3 +188,71 @@ fn the_writer_is_idle_class_and_sigterm_drains_the_spool_losing_nothing() {
     drop(node);
     assert!(p.leftovers().is_empty(), "{:?}", p.leftovers());
 }
+
+/// A writer that cannot write (here: the file-size limit of `ulimit -f`, 200 KiB, with
+/// `SIGXFSZ` ignored, so a write past it fails with `EFBIG` as on a full disk) ends the
+/// recording at once with the writer's error — not a recorder that keeps receiving and
+/// reports the samples it can no longer write as lost at the spool's bound.
+#[test]
+fn a_write_failure_ends_the_recording_with_the_writers_error() {
+    let mut p = Pipeline::new("recorder-full");
+    let root = p.settings().root_path().to_path_buf();
+    let out = root.join("full.mcap");
+    let prefix = p.prefix.clone();
+    let exe = edm_integration_tests::binary("edm-record");
+    let rec = p.spawn_exe(
+        "edm-record",
+        std::path::Path::new("/bin/sh"),
+        &[
+            "-c",
+            "trap '' XFSZ; ulimit -f 400; exec \"$0\" \"$@\"",
+            exe.to_str().unwrap(),
+            "--prefix",
+            &prefix,
+            "--out",
+            out.to_str().unwrap(),
+            "--topics",
+            "disturbance_report",
+            "--quiet",
+        ],
+    );
+    let node = p.node("feed");
+    let bus = Bus::new(&node, &prefix).unwrap();
+    let reports = bus.publisher::<DisturbanceReport>().unwrap();
+    assert!(
+        wait_until(30 * SECOND, || reports.subscriber_count() >= 1),
+        "edm-record did not subscribe; stderr:\n{}",
+        p.process(rec).stderr()
+    );
+    // Reports whose numbers vary, so they do not compress to nothing, until the recorder
+    // stops by itself (the limit is reached within the first few hundred).
+    let mut report = DisturbanceReport::ZERO;
+    let mut seq = 0u64;
+    while p.process(rec).running() && seq < 50_000 {
+        seq += 1;
+        report.command_sequence = seq;
+        report.compute_stamp_ns = edm_os::now_ns();
+        for (k, row) in report.null_basis.iter_mut().enumerate() {
+            row[0] = (seq * 31 + k as u64) as f64 * 1.234_567_89e-3;
+        }
+        reports.publish(report).unwrap();
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    let code = p.process(rec).wait(30 * SECOND);
+    let stderr = p.process(rec).stderr();
+    assert!(
+        code.is_some_and(|c| c != 0),
+        "exit {code:?} after {seq} reports\n{stderr}"
+    );
+    assert!(
+        stderr.contains("File too large"),
+        "the writer's own error\n{stderr}"
+    );
+    assert!(
+        !stderr.contains("spool is at its bound"),
+        "not reported as losses at the bound\n{stderr}"
+    );
+    drop((reports, bus));
+    drop(node);
+    assert!(p.leftovers().is_empty(), "{:?}", p.leftovers());
+}

@@ -144,6 +144,8 @@ impl<T: Recorded> Port<T> {
                     }
                     counts.dropped += 1;
                 }
+                // The loop stops on the next tick; the writer's error is the run's.
+                Offer::WriterGone => counts.dropped += 1,
             }
         });
         self.counts.set(counts);

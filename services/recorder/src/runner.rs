@@ -312,6 +312,11 @@ fn receive_loop(
             Ok(n) => taken += n as u64,
             Err(e) => failure = Some(e.into()),
         }
+        if spool.writer_gone() {
+            // Writing failed (a full disk, a removed directory): stop receiving now; the
+            // writer's error, not a count of samples lost at the spool's bound, is the result.
+            break;
+        }
         if progress {
             let now = now_ns();
             if now.saturating_sub(last_report.0) >= 500_000_000 {

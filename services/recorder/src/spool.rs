@@ -19,7 +19,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
-use crossbeam::channel::{Receiver, Sender, TrySendError, bounded};
+use crossbeam::channel::{Receiver, Sender, TryRecvError, TrySendError, bounded};
 use edm_msgs::Topic;
 
 /// Samples the channel holds at most (its capacity: ≈ 87 s of the three 1 kHz streams).
@@ -82,6 +82,9 @@ pub enum Offer {
     DroppedLatest,
     /// A queued sample, dropped: the spool was at its bound (a loss, reported).
     DroppedAtBound,
+    /// Not recorded: the writer thread has ended (it failed; its error is the run's), so
+    /// nothing offered from now on can be written.
+    WriterGone,
 }
 
 /// Counters both threads update.
@@ -120,6 +123,8 @@ pub struct SpoolSender {
     peak_bytes: usize,
     grown_slots: u64,
     allocated_bytes: usize,
+    /// The writer thread has ended (its receiver is gone).
+    writer_gone: bool,
 }
 
 /// The writer's side: iterate it to take the samples in receipt order.
@@ -180,6 +185,7 @@ pub fn spool(
             peak_bytes: 0,
             grown_slots: 0,
             allocated_bytes,
+            writer_gone: false,
         },
         SpoolReceiver {
             rx,
@@ -191,6 +197,22 @@ pub fn spool(
 }
 
 impl SpoolSender {
+    /// True once the writer thread has ended (it returns only after the sender is dropped,
+    /// or when writing failed): from then on nothing offered can be recorded, and the
+    /// receiving should stop so the writer's error is reported at once, not as losses.
+    /// Cheap (non-blocking reads of the recycle channel until it is empty); the recycled
+    /// slots it finds are kept.
+    pub fn writer_gone(&mut self) -> bool {
+        while !self.writer_gone {
+            match self.recycled.try_recv() {
+                Ok((topic, bytes)) => self.free[topic_index(topic)].push(bytes),
+                Err(TryRecvError::Disconnected) => self.writer_gone = true,
+                Err(TryRecvError::Empty) => break,
+            }
+        }
+        self.writer_gone
+    }
+
     /// Copies `payload` of `topic` into a slot and hands it to the writer, or drops it as
     /// the bounds say (`queued`: a topic that must not lose a sample). Never blocks; allocates
     /// only when no slot of the topic is free (the spool grows, within its bound).
@@ -239,12 +261,19 @@ impl SpoolSender {
                 self.peak_bytes = self.peak_bytes.max(in_flight + size);
                 Offer::Spooled
             }
-            Err(TrySendError::Full(s)) | Err(TrySendError::Disconnected(s)) => {
+            Err(e) => {
+                let gone = matches!(e, TrySendError::Disconnected(_));
+                let s = e.into_inner();
                 self.shared
                     .in_flight_bytes
                     .fetch_sub(size, Ordering::AcqRel);
                 self.free[topic_index(topic)].push(s.bytes);
-                refused
+                if gone {
+                    self.writer_gone = true;
+                    Offer::WriterGone
+                } else {
+                    refused
+                }
             }
         }
     }
@@ -353,6 +382,28 @@ mod tests {
         assert_eq!(gauge.written(), 100);
         assert_eq!(gauge.in_flight_bytes(), 0);
         assert!(stats.peak_bytes >= 16 && stats.peak_bytes <= 100 * 24);
+    }
+
+    #[test]
+    fn a_writer_that_failed_is_seen_at_once_not_reported_as_losses_at_the_bound() {
+        let (mut tx, rx, _) = spool(&SIZES, limits(1 << 20));
+        let writer = std::thread::spawn(move || rx.drain(|_| Err("disk full")));
+        assert_eq!(
+            tx.offer(Topic::JointCommand, true, 0, 0, &[1; 16]),
+            Offer::Spooled
+        );
+        assert_eq!(writer.join().ok(), Some(Err("disk full")));
+        assert!(
+            tx.writer_gone(),
+            "the writer's end is seen without an offer"
+        );
+        assert_eq!(
+            tx.offer(Topic::JointCommand, true, 0, 0, &[2; 16]),
+            Offer::WriterGone
+        );
+        // A live writer is not gone.
+        let (mut live, _rx, _) = spool(&SIZES, limits(1 << 20));
+        assert!(!live.writer_gone());
     }
 
     #[test]
