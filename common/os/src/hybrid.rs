@@ -24,7 +24,10 @@ pub const BUCKETS: usize = 512;
 /// How the hybrid wait chooses its margin.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HybridSettings {
-    /// The quantile of the measured sleep lateness the margin covers (e.g. 0.99).
+    /// The quantile of the measured sleep lateness the margin covers (default 0.999: a slip
+    /// is a rare event, so the margin covers the tail; on this project's VMs 0.99 left a
+    /// 1 kHz loop 5–20× more slips — the idle vCPU's occasional 0.3–0.9 ms wake-ups — at no
+    /// lower CPU use, and at 10 kHz the two are alike; BENCHMARKS.md §3a).
     pub quantile: f64,
     /// The margin never exceeds this fraction of the period (0 < f ≤ 1): the most of each
     /// period the loop may spin.
@@ -38,7 +41,7 @@ pub struct HybridSettings {
 impl Default for HybridSettings {
     fn default() -> Self {
         HybridSettings {
-            quantile: 0.99,
+            quantile: 0.999,
             max_spin_fraction: 0.5,
             guard_ns: 2_000,
             window: 1_000,
