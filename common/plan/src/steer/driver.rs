@@ -10,7 +10,6 @@ use super::flow::{Reference, kernel_flow_control};
 use super::guesses::ordered_guesses;
 use super::newton::{Band, continuation, newton};
 use super::options::{Attempt, AttemptOutcome, EeGoalReport, EeSteerOptions, InitialGuess};
-use super::swim::swim_path;
 use super::task::{Task, shoulder_n};
 use crate::arclength::ArcLengthPath;
 use crate::chain::RestChain;
@@ -59,28 +58,6 @@ pub fn ee_goal_path_with<'m>(
         Err(e @ PlanError::ZeroDisturbanceNotFound { .. }) => e,
         Err(e) => return Err(e),
     };
-    // Where Ker(Z2) has directions to spare, loops ("swimming") before the chain through
-    // sub-goals on the arc about the shoulder.
-    let (_, null) = EeKinematics::new(model, task, from)?.task_and_null(from)?;
-    let mut notes = Vec::new();
-    if null.ncols() > task.dims
-        && std::env::var_os("EDM_SWIM").is_some()
-        && let Some(found) = swim_path(model, from, task, goal_n, opts, &mut notes)?
-    {
-        return Ok(found);
-    }
-    let first = match first {
-        PlanError::ZeroDisturbanceNotFound {
-            goal_n,
-            best_error_m,
-            attempts,
-        } if !notes.is_empty() => PlanError::ZeroDisturbanceNotFound {
-            goal_n,
-            best_error_m,
-            attempts: format!("{attempts}; then {}", notes.join("; ")),
-        },
-        other => other,
-    };
     chain_path(model, from, task, goal_n, opts, first)
 }
 
@@ -128,17 +105,6 @@ fn reach_bound(model: &Model, task: &EeTask) -> Option<f64> {
 /// One horizontal path, reparameterised by joint arc length.
 pub(super) type Single<'m> = ArcLengthPath<HorizontalPath<'m>>;
 
-/// Which initial controls [`solve_direct_with`] tries.
-#[derive(Debug, Clone, PartialEq)]
-pub(super) enum Guesses {
-    /// All of them (the kernel flow first, where it applies).
-    All,
-    /// The kernel flow only: cheap, for the last segment of a swimming chain.
-    KernelFlowOnly,
-    /// This control only (a loop of a swimming chain), no kernel flow.
-    Only(Controls),
-}
-
 /// One horizontal path from the first initial control that converges and passes the checks.
 pub(super) fn solve_direct<'m>(
     model: &'m Model,
@@ -146,18 +112,6 @@ pub(super) fn solve_direct<'m>(
     task: EeTask,
     goal_n: Vector3<f64>,
     opts: &EeSteerOptions,
-) -> Result<(Single<'m>, EeGoalReport), PlanError> {
-    solve_direct_with(model, from, task, goal_n, opts, Guesses::All)
-}
-
-/// [`solve_direct`] with a choice of initial controls.
-pub(super) fn solve_direct_with<'m>(
-    model: &'m Model,
-    from: &[f64],
-    task: EeTask,
-    goal_n: Vector3<f64>,
-    opts: &EeSteerOptions,
-    which: Guesses,
 ) -> Result<(Single<'m>, EeGoalReport), PlanError> {
     validate(model, from, &goal_n, opts)?;
     let dims = task.dims;
@@ -181,34 +135,13 @@ pub(super) fn solve_direct_with<'m>(
     let reference = Reference {
         x0: x0v.clone(),
         goal: goal.clone(),
-        centring: std::env::var("EDM_CENTRE")
-            .ok()
-            .and_then(|v| v.parse::<f64>().ok())
-            .map(|beta| {
-                (
-                    model
-                        .joints()
-                        .iter()
-                        .map(|j| {
-                            j.limits
-                                .position
-                                .map(|(lo, hi)| (0.5 * (lo + hi), 0.5 * (hi - lo)))
-                        })
-                        .collect(),
-                    beta,
-                )
-            }),
     };
     // A kernel failure on the way ends the flow like a collapsed `A N`: the other initial
     // controls are still tried (as a failed Newton attempt does).
-    if let Guesses::Only(c) = &which {
-        guesses.push((InitialGuess::Loop, c.clone()));
-    } else {
-        match kernel_flow_control(&mut t, from, &reference, opts.basis) {
-            Ok(Some(c)) => guesses.push((InitialGuess::KernelFlow, c)),
-            Ok(None) | Err(PlanError::Kernel(_)) | Err(PlanError::IntegrationFailed { .. }) => {}
-            Err(e) => return Err(e),
-        }
+    match kernel_flow_control(&mut t, from, &reference, opts.basis) {
+        Ok(Some(c)) => guesses.push((InitialGuess::KernelFlow, c)),
+        Ok(None) | Err(PlanError::Kernel(_)) | Err(PlanError::IntegrationFailed { .. }) => {}
+        Err(e) => return Err(e),
     }
     let mut problem = Problem {
         model,
@@ -220,15 +153,13 @@ pub(super) fn solve_direct_with<'m>(
         goal,
         pivot,
         opts,
-        closest: None,
     };
     let mut attempts = Vec::new();
     let mut best = f64::INFINITY;
     let mut others_added = false;
-    let mut long_tried = false;
     let mut next = 0;
     loop {
-        if next == guesses.len() && !others_added && which == Guesses::All {
+        if next == guesses.len() && !others_added {
             others_added = true;
             let more = ordered_guesses(
                 model,
@@ -241,13 +172,6 @@ pub(super) fn solve_direct_with<'m>(
             guesses.extend(more);
         }
         let Some((guess, c0)) = guesses.get(next).cloned() else {
-            if which == Guesses::All && !long_tried && std::env::var_os("EDM_LONG").is_some() {
-                long_tried = true;
-                if let Some((_, c)) = problem.closest.take() {
-                    guesses.push((InitialGuess::LongNewton, pad(&c, opts.rich_basis.max(c.k))));
-                    continue;
-                }
-            }
             break;
         };
         next += 1;
@@ -299,20 +223,6 @@ pub(super) fn solve_direct_with<'m>(
     })
 }
 
-/// Newton iterations of the last attempt ([`InitialGuess::LongNewton`]).
-const LONG_ITERATIONS: usize = 400;
-
-/// `c` with `k` polynomials per joint (the extra coefficients zero).
-fn pad(c: &Controls, k: usize) -> Controls {
-    let mut out = vec![0.0; c.n * k.max(c.k)];
-    out[..c.c.len()].copy_from_slice(&c.c);
-    Controls {
-        n: c.n,
-        k: k.max(c.k),
-        c: out,
-    }
-}
-
 /// The start configuration's length, the grid and basis sizes, a finite goal.
 fn validate(
     model: &Model,
@@ -349,8 +259,6 @@ struct Problem<'a, 'm> {
     goal: DVector<f64>,
     pivot: DVector<f64>,
     opts: &'a EeSteerOptions,
-    /// The failed attempt that ended closest to the goal: its error (m) and final control.
-    closest: Option<(f64, Controls)>,
 }
 
 /// A control that passed every check: its path, end-effector error (m) and flow check (rad).
@@ -393,10 +301,6 @@ impl<'m> Problem<'_, 'm> {
                 outcome,
             };
             if outcome != AttemptOutcome::Accepted {
-                if err.is_finite() && err < self.closest.as_ref().map_or(f64::INFINITY, |(e, _)| *e)
-                {
-                    self.closest = Some((err, c.clone()));
-                }
                 return Ok((attempt(err, outcome), None));
             }
             match self.check(&c, steps)? {
@@ -455,16 +359,6 @@ impl<'m> Problem<'_, 'm> {
                 opts,
             )
         } else {
-            let long;
-            let o = if guess == InitialGuess::LongNewton {
-                long = EeSteerOptions {
-                    max_iterations: LONG_ITERATIONS,
-                    ..opts.clone()
-                };
-                &long
-            } else {
-                opts
-            };
             newton(
                 &mut self.field,
                 &mut self.task,
@@ -473,7 +367,7 @@ impl<'m> Problem<'_, 'm> {
                 &self.goal,
                 c,
                 steps,
-                o,
+                opts,
             )
         };
         match run {

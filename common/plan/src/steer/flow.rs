@@ -49,10 +49,6 @@ const MAX_STEPS: usize = 4000;
 const END_TOL_M: f64 = 1e-4;
 /// Uniform nodes of the Simpson quadrature of the Legendre coefficients (even).
 const FIT_NODES: usize = 200;
-/// A prefix of a stalled flow must bring the end effector at least this much closer (m).
-const MIN_PREFIX_GAIN_M: f64 = 1e-3;
-/// Shortest prefix of a stalled flow (in `s`) worth a segment.
-const MIN_PREFIX: f64 = 0.02;
 
 /// The end-effector reference of a kernel flow: the straight line from `x0` to `goal`
 /// (inertial, m).
@@ -60,11 +56,6 @@ const MIN_PREFIX: f64 = 0.02;
 pub(super) struct Reference {
     pub(super) x0: DVector<f64>,
     pub(super) goal: DVector<f64>,
-    /// Joint centring inside the self-motion of the flow (swimming chains): per joint the
-    /// middle and half-width of its range (rad; `None` unlimited), and a gain (1 per unit
-    /// `s`). The rate gains `β N (I − (A N)⁺ (A N)) Nᵀ g`, `g_j = −(q_j − m_j)/h_j²`: a motion
-    /// that leaves the end effector alone and draws the joints towards their middles.
-    pub(super) centring: Option<(Vec<Option<(f64, f64)>>, f64)>,
 }
 
 impl Reference {
@@ -114,19 +105,7 @@ fn rate(
     for (i, sv) in svd.singular_values.iter().enumerate() {
         scaled[i] = utv[i] * sv / (sv * sv + lambda2);
     }
-    let mut w = vt.transpose() * scaled;
-    if let Some((ranges, beta)) = &reference.centring {
-        let g = DVector::from_iterator(
-            q.len(),
-            q.iter().zip(ranges).map(|(v, r)| match r {
-                Some((mid, half)) => -(v - mid) / (half * half),
-                None => 0.0,
-            }),
-        );
-        let z = nb.transpose() * g;
-        let z = &z - vt.transpose() * (vt * &z);
-        w += z * *beta;
-    }
+    let w = vt.transpose() * scaled;
     Ok(Some(nb * w))
 }
 
@@ -164,69 +143,13 @@ fn integrate(
     q0: &[f64],
     reference: &Reference,
 ) -> Result<Option<Vec<Node>>, PlanError> {
-    let (nodes, complete) = integrate_nodes(task, q0, reference)?;
-    if !complete {
-        if std::env::var_os("EDM_FLOW_DEBUG").is_some() {
-            eprintln!("flow: incomplete at s {:.3}", nodes[nodes.len() - 1].0);
-        }
-        return Ok(None);
-    }
-    let end = &nodes[nodes.len() - 1].1;
-    let err = (task.position(end.as_slice())? - &reference.goal).norm();
-    if std::env::var_os("EDM_FLOW_DEBUG").is_some() {
-        let mut best = f64::INFINITY;
-        for (_, q) in &nodes {
-            best = best.min((task.position(q.as_slice())? - &reference.goal).norm());
-        }
-        eprintln!(
-            "flow: end {err:.2e} m off, closest {best:.2e} m, q_end {:.2?}",
-            end.as_slice()
-        );
-        for qq in [&nodes[0].1, end] {
-            let (a, nb) = task.kin.task_and_null(qq.as_slice())?;
-            let an = &a * &nb;
-            let svd = an.clone().svd(true, true);
-            let vt = svd.v_t.clone().unwrap();
-            // null vector of AN: orthogonal complement of vt rows in R^4
-            let mut z = DVector::<f64>::zeros(nb.ncols());
-            for t in 0..nb.ncols() {
-                let mut e = DVector::<f64>::zeros(nb.ncols());
-                e[t] = 1.0;
-                let r = &e - vt.transpose() * (&vt * &e);
-                if r.norm() > z.norm() {
-                    z = r;
-                }
-            }
-            let z = z.normalize();
-            let sv: Vec<String> = svd
-                .singular_values
-                .iter()
-                .map(|v| format!("{v:.2e}"))
-                .collect();
-            let nz = &nb * &z;
-            eprintln!(
-                "  sv(AN) {sv:?}, null of AN in joints {:.3?}",
-                nz.as_slice()
-            );
-        }
-    }
-    Ok((err <= END_TOL_M).then_some(nodes))
-}
-
-/// The accepted nodes of the kernel flow from `q0`, and whether it reached `s = 1` (it stops
-/// early where the rate is undefined, the step collapses or [`MAX_STEPS`] is used up).
-fn integrate_nodes(
-    task: &mut Task<'_>,
-    q0: &[f64],
-    reference: &Reference,
-) -> Result<(Vec<Node>, bool), PlanError> {
     let mut nodes = vec![(0.0, DVector::from_column_slice(q0))];
     let mut s = 0.0;
     let mut h: f64 = 0.02;
     let mut taken = 0;
     while s < 1.0 {
         if taken >= MAX_STEPS || h < 1e-9 {
-            return Ok((nodes, false));
+            return Ok(None);
         }
         taken += 1;
         h = h.min(1.0 - s);
@@ -245,7 +168,7 @@ fn integrate_nodes(
         };
         let err = (&full - &half).norm() / 15.0;
         if !err.is_finite() {
-            return Ok((nodes, false));
+            return Ok(None);
         }
         if err <= STEP_TOL {
             s = if 1.0 - s - h < 1e-12 { 1.0 } else { s + h };
@@ -259,7 +182,9 @@ fn integrate_nodes(
         };
         h *= factor.clamp(0.2, 4.0);
     }
-    Ok((nodes, true))
+    let end = &nodes[nodes.len() - 1].1;
+    let err = (task.position(end.as_slice())? - &reference.goal).norm();
+    Ok((err <= END_TOL_M).then_some(nodes))
 }
 
 /// The position on the accepted path at `s`: one RK4 step from the accepted node at or
@@ -288,6 +213,7 @@ pub(super) fn kernel_flow_control(
     reference: &Reference,
     basis: usize,
 ) -> Result<Option<Controls>, PlanError> {
+    let n = q0.len();
     let (_, nb) = task.kin.task_and_null(q0)?;
     if nb.ncols() <= task.dims {
         return Ok(None);
@@ -295,41 +221,25 @@ pub(super) fn kernel_flow_control(
     let Some(nodes) = integrate(task, q0, reference)? else {
         return Ok(None);
     };
-    fit(task, &nodes, reference, 1.0, basis)
-}
-
-/// The Legendre control (`basis` polynomials per joint) of the flow's path over
-/// `s ∈ [0, s_end]`, rescaled to `[0, 1]`: `c_k = ∫₀¹ s_end q'(s_end u) φ_k(u) du` by
-/// composite Simpson on uniform nodes; `None` where the rate is undefined on the way.
-fn fit(
-    task: &mut Task<'_>,
-    nodes: &[Node],
-    reference: &Reference,
-    s_end: f64,
-    basis: usize,
-) -> Result<Option<Controls>, PlanError> {
-    let n = nodes[0].1.len();
+    // Legendre coefficients c_k = ∫₀¹ q'(s) φ_k(s) ds by composite Simpson on uniform nodes.
     let mut c = DMatrix::<f64>::zeros(n, basis);
     let mut phi = vec![0.0; basis];
     for i in 0..=FIT_NODES {
-        let u = i as f64 / FIT_NODES as f64;
-        let s = s_end * u;
-        let Some(q) = position_at(task, nodes, s, reference)? else {
+        let s = i as f64 / FIT_NODES as f64;
+        let Some(q) = position_at(task, &nodes, s, reference)? else {
             return Ok(None);
         };
         let Some(dq) = rate(task, s, q.as_slice(), reference)? else {
             return Ok(None);
         };
-        let weight = s_end
-            * if i == 0 || i == FIT_NODES {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            }
-            / (3.0 * FIT_NODES as f64);
-        legendre_basis(u, &mut phi);
+        let weight = if i == 0 || i == FIT_NODES {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        } / (3.0 * FIT_NODES as f64);
+        legendre_basis(s, &mut phi);
         for (k, p) in phi.iter().enumerate() {
             for j in 0..n {
                 c[(j, k)] += weight * p * dq[j];
@@ -347,62 +257,4 @@ fn fit(
         k: basis,
         c: coefficients,
     }))
-}
-
-/// Where the kernel flow from `q0` fails to reach the goal: the Legendre control (`basis`
-/// polynomials per joint) of its prefix up to the node nearest the goal, or `None` if that
-/// prefix is shorter than [`MIN_PREFIX`] in `s` or brings the end effector less than
-/// [`MIN_PREFIX_GAIN_M`] closer. The prefix is a horizontal path towards the goal that ends
-/// where the direct motion inside `Ker(Z2)` runs out.
-pub(super) fn kernel_flow_prefix(
-    task: &mut Task<'_>,
-    q0: &[f64],
-    reference: &Reference,
-    basis: usize,
-) -> Result<Option<Controls>, PlanError> {
-    let (_, nb) = task.kin.task_and_null(q0)?;
-    if nb.ncols() <= task.dims {
-        return Ok(None);
-    }
-    let (nodes, _) = integrate_nodes(task, q0, reference)?;
-    let start = (task.position(q0)? - &reference.goal).norm();
-    let mut best = (0, start);
-    for (i, (_, q)) in nodes.iter().enumerate().skip(1) {
-        let off = (task.position(q.as_slice())? - &reference.goal).norm();
-        if off < best.1 {
-            best = (i, off);
-        }
-    }
-    let s_end = nodes[best.0].0;
-    if s_end < MIN_PREFIX || start - best.1 < MIN_PREFIX_GAIN_M {
-        return Ok(None);
-    }
-    fit(task, &nodes[..=best.0], reference, s_end, basis)
-}
-
-/// How close (m) the kernel flow from `q0` along `reference` brings the end effector to the
-/// goal: the smallest distance over its accepted nodes.
-pub(super) fn kernel_flow_reach(
-    task: &mut Task<'_>,
-    q0: &[f64],
-    reference: &Reference,
-) -> Result<f64, PlanError> {
-    Ok(kernel_flow_miss(task, q0, reference)?.norm())
-}
-
-/// `goal − x` (m) at the node of the kernel flow from `q0` along `reference` nearest the goal.
-pub(super) fn kernel_flow_miss(
-    task: &mut Task<'_>,
-    q0: &[f64],
-    reference: &Reference,
-) -> Result<DVector<f64>, PlanError> {
-    let (nodes, _) = integrate_nodes(task, q0, reference)?;
-    let mut best = &reference.goal - task.position(q0)?;
-    for (_, q) in &nodes {
-        let r = &reference.goal - task.position(q.as_slice())?;
-        if r.norm() < best.norm() {
-            best = r;
-        }
-    }
-    Ok(best)
 }

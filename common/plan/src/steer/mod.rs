@@ -77,7 +77,6 @@ mod flow;
 mod guesses;
 mod newton;
 mod options;
-mod swim;
 mod task;
 
 pub use driver::{EePath, ee_goal_path, ee_goal_path_with};

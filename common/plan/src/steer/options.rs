@@ -88,11 +88,6 @@ pub enum InitialGuess {
     ArcContinuation,
     /// `ArcContinuation` with `rich_basis` polynomials and twice the stages.
     RichArcContinuation,
-    /// The failed attempt that ended closest to the goal, its control widened to
-    /// `rich_basis` polynomials, resumed for many more Newton iterations.
-    LongNewton,
-    /// A loop of a swimming chain (`steer/swim.rs`), polished by Newton onto the goal.
-    Loop,
 }
 
 /// How an attempt ended.
