@@ -27,6 +27,17 @@
 //! `A N`, nor bent references, nor Newton from the stalled flow's control, reached the goal;
 //! those variants were dropped.
 //!
+//! Why the codimension argument above does not hold there (measured on the survey's held
+//! start 0): the tool point of `arm7_large_spacecraft` lies on joint 7's axis and link 7 is
+//! light, so at the start the null direction of `A N` is joint 7 alone (component 1.000;
+//! σ(A N) = 0.28, 0.17, 0.15 m/rad) — a motion that moves neither the tool point nor, to
+//! speak of, the spacecraft. In effect `A N` is 3 × 3 over joints 1–6 and singular on a
+//! hypersurface, like `det [A; Z2] = 0` of the planar arm; the flows towards the unsolved
+//! 0.3 m goals end on it (σ_min(A N) ≈ 1e-3, its null direction turned into joints 1–6).
+//! Loop controls there ("swimming": the best of the coordinate pairs and of the planes of
+//! largest Lie-bracket weight, radii 0.1–0.9 rad) moved the end effector about 1 cm per
+//! 3 rad loop, less as joint 5 neared its limit, and solved none of the unsolved goals.
+//!
 //! Frames: positions in inertial axes (m), the first `dims` of them; `s` dimensionless.
 
 use nalgebra::{DMatrix, DVector};
