@@ -14,7 +14,8 @@
 # Usage: tools/bench-pinocchio.sh [--smoke] [URDF]   (default configs/models/arm7_large_spacecraft.urdf)
 #   --smoke: one round of a few hundred samples with the debug `edm` (CI: proves the binaries
 #            run and agree; no timing is asserted or meaningful).
-# Environment: ROUNDS (default 3), ITERATIONS (default 200000).
+# Environment: ROUNDS (default 3), ITERATIONS (default 200000), PIN_CPU (default 0: both
+#   sides run on CPU 0; empty: not pinned).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -84,12 +85,18 @@ if not err <= 1e-10:
     sys.exit("bench-pinocchio: Z2 differs between edm and Pinocchio")
 PY
 
-echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg); $rounds round(s) of $iterations samples, interleaved"
+# Both sides on one CPU (PIN_CPU, default 0; empty: no pinning): on these VMs the two vCPUs
+# run at different speeds from minute to minute, and a side that lands on the slower one
+# loses up to 1.5x — pinned, the rounds agree within a few percent.
+pin_cpu="${PIN_CPU-0}"
+on_cpu=()
+if [ -n "$pin_cpu" ] && command -v taskset >/dev/null; then on_cpu=(taskset -c "$pin_cpu"); fi
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg); $rounds round(s) of $iterations samples, interleaved${on_cpu:+, both on CPU $pin_cpu}"
 results="$work/results.jsonl"
 : > "$results"
 for round in $(seq 1 "$rounds"); do
-  "$bin" "$model_txt" "$iterations" "$warmup" | sed "s/^{/{\"round\": $round, /" >> "$results"
-  "$edm" bench kernel --model "$urdf" --iterations "$iterations" --warmup "$warmup" --format json |
+  "${on_cpu[@]}" "$bin" "$model_txt" "$iterations" "$warmup" | sed "s/^{/{\"round\": $round, /" >> "$results"
+  "${on_cpu[@]}" "$edm" bench kernel --model "$urdf" --iterations "$iterations" --warmup "$warmup" --format json |
     python3 -c "
 import json, sys
 d = json.load(sys.stdin)
