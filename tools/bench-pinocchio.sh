@@ -86,8 +86,8 @@ if not err <= 1e-10:
 PY
 
 # Both sides on one CPU (PIN_CPU, default 0; empty: no pinning): on these VMs the two vCPUs
-# run at different speeds from minute to minute, and a side that lands on the slower one
-# loses up to 1.5x — pinned, the rounds agree within a few percent.
+# run at different speeds from minute to minute: three unpinned runs gave edm medians of
+# 1 012-1 593 ns against Pinocchio's 1 222-1 253; pinned, three runs agreed within 4 %.
 pin_cpu="${PIN_CPU-0}"
 on_cpu=()
 if [ -n "$pin_cpu" ] && command -v taskset >/dev/null; then on_cpu=(taskset -c "$pin_cpu"); fi

@@ -25,9 +25,10 @@ pub const BUCKETS: usize = 512;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HybridSettings {
     /// The quantile of the measured sleep lateness the margin covers (default 0.999: a slip
-    /// is a rare event, so the margin covers the tail; on this project's VMs 0.99 left a
-    /// 1 kHz loop 5–20× more slips — the idle vCPU's occasional 0.3–0.9 ms wake-ups — at no
-    /// lower CPU use, and at 10 kHz the two are alike; BENCHMARKS.md §3a).
+    /// is a rare event, so the margin covers the tail; on this project's VM a 1 kHz loop
+    /// slipped 0.13–0.50 % at 0.99 — the idle vCPU's occasional 0.3–0.9 ms wake-ups — and
+    /// 0.011–0.030 % at 0.999, at 11–25 % of a core either way; at 10 kHz the two are
+    /// alike; BENCHMARKS.md §3a).
     pub quantile: f64,
     /// The margin never exceeds this fraction of the period (0 < f ≤ 1): the most of each
     /// period the loop may spin.

@@ -1,10 +1,12 @@
 //! The recorder's loop: joins the pipeline through the service shell, wakes on its own 2 ms
 //! timer (subscribers without listeners, so no publish of the pipeline notifies it; a signal
 //! wakes it at once), takes every sample's bytes into the spool ([`crate::spool`]:
-//! preallocated slots over a bounded `crossbeam` channel), and never blocks. The writer thread runs at `SCHED_IDLE` (nice 19
-//! where that is refused): JSON encoding, zstd and file I/O use only CPU time the pipeline's
-//! processes do not want, so a recorded pipeline is not slowed by them. Latest-value samples
-//! give way at half the spool's bound, queued ones only at the bound (counted, reported).
+//! preallocated slots over a bounded `crossbeam` channel), and never blocks. The writer
+//! thread runs at `SCHED_IDLE` (nice 19 where that is refused): JSON encoding, zstd and file
+//! I/O use only CPU time the pipeline's processes do not want, so a recorded pipeline is not
+//! slowed by them; a writer that fails ends the run at once with its error. Latest-value
+//! samples give way at half the spool's bound, queued ones only at the bound (counted,
+//! reported).
 //! On SIGINT / SIGTERM, `--duration` or `--count` the receiving stops, the spool drains
 //! (progress on a terminal) and the file is finished.
 
