@@ -120,7 +120,10 @@ fn main() {
                         }
                         Err(e) => {
                             let why = match &e {
-                                edm_plan::PlanError::OutOfReach { .. } => "out of reach".into(),
+                                edm_plan::PlanError::OutOfReach { .. }
+                                | edm_plan::PlanError::BeyondFreeFloatingReach { .. } => {
+                                    "out of reach".into()
+                                }
                                 edm_plan::PlanError::ZeroDisturbanceNotFound {
                                     best_error_m,
                                     ..

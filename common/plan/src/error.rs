@@ -51,6 +51,13 @@ pub enum PlanError {
          of {reach_m:.3} m"
     )]
     OutOfReach { distance_m: f64, reach_m: f64 },
+    #[error(
+        "the end-effector goal is {distance_m:.3} m from the centre of the free-floating arm's \
+         reach, beyond its {reach_m:.3} m: no motion at zero momentum with the attitude held \
+         gets there (the centre is the system centre of mass, which stays put, plus the fixed \
+         part of the virtual manipulator)"
+    )]
+    BeyondFreeFloatingReach { distance_m: f64, reach_m: f64 },
     #[error("the end effector is already at the goal (error {error_m:.3e} m): nothing to plan")]
     AlreadyAtGoal { error_m: f64 },
     #[error(

@@ -42,7 +42,9 @@ pub fn plan_error_status(e: &PlanError) -> PlanStatus {
         | PlanError::AlreadyAtGoal { .. }
         | PlanError::DurationUnderflows { .. } => PlanStatus::InvalidRequest,
         PlanError::Unsupported { .. } => PlanStatus::Unsupported,
-        PlanError::OutOfReach { .. } | PlanError::OffPlane { .. } => PlanStatus::OutOfReach,
+        PlanError::OutOfReach { .. }
+        | PlanError::BeyondFreeFloatingReach { .. }
+        | PlanError::OffPlane { .. } => PlanStatus::OutOfReach,
         PlanError::IkFailed { .. }
         | PlanError::ZeroDisturbanceNotFound { .. }
         | PlanError::NoRelocation

@@ -10,10 +10,11 @@ use super::flow::{Reference, kernel_flow_control};
 use super::guesses::ordered_guesses;
 use super::newton::{Band, continuation, newton};
 use super::options::{Attempt, AttemptOutcome, EeGoalReport, EeSteerOptions, InitialGuess};
+use super::reach::refuse_beyond_reach;
 use super::task::{Task, shoulder_n};
 use crate::arclength::ArcLengthPath;
 use crate::chain::RestChain;
-use crate::ee::{BaseMode, EeKinematics, EeTask};
+use crate::ee::{EeKinematics, EeTask};
 use crate::error::PlanError;
 use crate::horizontal::{Controls, HorizontalField, HorizontalPath};
 use crate::path::{JointPath, PathPoint, dist};
@@ -39,20 +40,8 @@ pub fn ee_goal_path_with<'m>(
     goal_n: Vector3<f64>,
     opts: &EeSteerOptions,
 ) -> Result<(EePath<'m>, EeGoalReport), PlanError> {
-    if task.mode == BaseMode::Held
-        && let Some(reach) = reach_bound(model, &task)
-    {
-        let d = (0..task.dims)
-            .map(|i| (goal_n[i] - shoulder_n(model, &task)[i]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        if d > reach {
-            return Err(PlanError::OutOfReach {
-                distance_m: d,
-                reach_m: reach,
-            });
-        }
-    }
+    validate(model, from, &goal_n, opts)?;
+    refuse_beyond_reach(model, &task, from, &goal_n)?;
     let first = match solve_direct(model, from, task, goal_n, opts) {
         Ok((path, report)) => return Ok((EePath::Single(Box::new(path)), report)),
         Err(e @ PlanError::ZeroDisturbanceNotFound { .. }) => e,
@@ -81,25 +70,6 @@ impl JointPath for EePath<'_> {
             EePath::Chain(p) => p.sample(s),
         }
     }
-}
-
-/// An upper bound (m) on the distance from the shoulder to the task frame: the sum of the
-/// joint-to-joint offsets along the chain; `None` if the chain has a prismatic joint.
-fn reach_bound(model: &Model, task: &EeTask) -> Option<f64> {
-    let frame = model.frames().get(task.frame)?;
-    let mut total = frame.placement.translation.vector.norm();
-    let mut body = frame.body;
-    while body > 0 {
-        let joint = &model.joints()[body - 1];
-        if !joint.kind.is_rotational() {
-            return None;
-        }
-        if joint.parent != 0 {
-            total += joint.origin.translation.vector.norm();
-        }
-        body = joint.parent;
-    }
-    Some(total)
 }
 
 /// One horizontal path, reparameterised by joint arc length.

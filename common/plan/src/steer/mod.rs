@@ -57,8 +57,10 @@
 //!    joined by [`crate::chain::RestChain`], which stops at every junction (continuous joint
 //!    velocity). If that fails too, the planner returns
 //!    [`PlanError::ZeroDisturbanceNotFound`] with the best error and each attempt's outcome
-//!    — never a path that misses. A held-spacecraft goal beyond the arm's reach is refused
-//!    at once ([`PlanError::OutOfReach`]).
+//!    — never a path that misses. A goal beyond a proven bound is refused at once, before
+//!    any search (`steer/reach.rs`): held, beyond the chain's length from the shoulder
+//!    ([`PlanError::OutOfReach`]); free floating, beyond the virtual manipulator's reach
+//!    about the fixed centre of mass ([`PlanError::BeyondFreeFloatingReach`]).
 //!
 //! A single path is reparameterised by joint arc length ([`crate::arclength`]), so a
 //! velocity profile shapes the joint speed.
@@ -77,7 +79,9 @@ mod flow;
 mod guesses;
 mod newton;
 mod options;
+mod reach;
 mod task;
 
 pub use driver::{EePath, ee_goal_path, ee_goal_path_with};
 pub use options::{Attempt, AttemptOutcome, EeGoalReport, EeSteerOptions, InitialGuess};
+pub use reach::FreeFloatingReach;
