@@ -297,12 +297,14 @@ impl DisturbanceCycle {
         r.omega_b_rad_s = (*ws.omega_b()).into();
         r.wheel_momentum_b_nms = (*ws.wheel_momentum_b()).into();
         r.wheel_torque_b_nm = (*ws.wheel_torque_b()).into();
-        let finite = r.z2.iter().flatten().all(|x| x.is_finite())
-            && r.singular_values.iter().all(|x| x.is_finite())
+        // Only the entries written above: the rest stay as `DisturbanceReport::ZERO` left
+        // them (the interface marks them invalid), and the full rows are 96 + 32·nullity
+        // values where a 7-joint arm writes 21 + 7·nullity.
+        let finite = r.z2.iter().all(|row| all_finite(&row[..n]))
+            && all_finite(&r.singular_values)
             && r.null_basis[..ws.nullity()]
                 .iter()
-                .flatten()
-                .all(|x| x.is_finite())
+                .all(|row| all_finite(&row[..n]))
             && r.omega_b_rad_s
                 .iter()
                 .chain(&r.wheel_momentum_b_nms)
@@ -433,3 +435,8 @@ pub enum CycleError {
 }
 
 const _: () = assert!(REJECTION_REASONS == CommandRejection::ALL.len());
+
+/// Every value finite; no early exit, so the check is a branch-free pass over `xs`.
+fn all_finite(xs: &[f64]) -> bool {
+    xs.iter().fold(true, |ok, x| ok & x.is_finite())
+}
