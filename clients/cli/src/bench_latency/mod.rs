@@ -3,7 +3,8 @@
 //!
 //! One commander ([`drive`]) for both transports: stamp a command, send it, wait for its
 //! report (blocking in `event` mode, spinning in `poll` mode), record `held − stamp`, then
-//! sleep (never spin) until the next send at `--rate` (0: at once). Each report also
+//! wait for the next send at `--rate` (0: at once): asleep on a timer, or — in poll mode
+//! with `--pin`, on a CPU of its own — spinning ([`Pacer`]). Each report also
 //! carries when the service started and finished computing, so every sample splits into
 //! *to the service* (send, the service's wake-up, its input handling), *compute* and *back*
 //! (the report's send, the commander's wake-up and read).
@@ -49,7 +50,8 @@ pub(crate) enum Mode {
     /// `recv`; the commander blocks on the report's event / `recv`.
     Event,
     /// Spin: the service in busy-poll mode / a non-blocking `recv` loop; the commander spins
-    /// on the report queue / socket until its report is there.
+    /// on the report queue / socket until its report is there (and, with `--pin`, on its own
+    /// CPU until the next send).
     Poll,
 }
 
@@ -75,6 +77,8 @@ pub(crate) struct LatencyArgs {
     #[arg(long)]
     pin: Option<String>,
     /// Commands per second; 0 = back to back (the next as soon as the report is held).
+    /// Between commands the commander sleeps on a timer; in poll mode with `--pin` it
+    /// spins on its own CPU instead (a polling client on a dedicated core).
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
     /// Measured commands per transport (after the warm-up).
@@ -334,11 +338,7 @@ fn drive(
     args: &LatencyArgs,
 ) -> anyhow::Result<Measured> {
     let mut m = Measured::new()?;
-    let timer = if args.rate > 0.0 {
-        Some(PeriodicTimer::new((1e9 / args.rate).round() as u64)?)
-    } else {
-        None
-    };
+    let mut pacer = Pacer::new(args)?;
     let timeout_ns = (args.timeout_ms * 1e6) as u64;
     let mut sequence = 0u64;
     for i in 0..args.warmup + args.samples {
@@ -365,14 +365,97 @@ fn drive(
             m.back
                 .saturating_record(held.saturating_sub(r.compute_stamp_ns).max(1));
         }
-        // The next command at the next tick: sleep, do not spin (the service may share the
-        // core).
-        if let Some(timer) = &timer {
-            match timer.wait() {
-                Ok(_) | Err(TimerError::Interrupted) => {}
-                Err(e) => return Err(e.into()),
-            }
-        }
+        pacer.wait()?;
     }
     Ok(m)
+}
+
+/// When the commander sends its next command: at once (`--rate 0`), or at the next tick of
+/// `--rate`, waited for asleep on a timer or, in poll mode on a core of its own (`--pin`),
+/// spinning on the clock. Spinning keeps the commander's core awake and its caches warm,
+/// as a polling client on a dedicated core is; it never spins on the service's core (an
+/// unpinned commander may share it, so it sleeps).
+enum Pacer {
+    BackToBack,
+    Sleep(PeriodicTimer),
+    Spin { period_ns: u64, next_ns: u64 },
+}
+
+impl Pacer {
+    fn new(args: &LatencyArgs) -> anyhow::Result<Pacer> {
+        if args.rate <= 0.0 {
+            return Ok(Pacer::BackToBack);
+        }
+        let period_ns = (1e9 / args.rate).round() as u64;
+        Ok(if args.mode == Mode::Poll && args.pin.is_some() {
+            Pacer::Spin {
+                period_ns,
+                next_ns: now_ns() + period_ns,
+            }
+        } else {
+            Pacer::Sleep(PeriodicTimer::new(period_ns)?)
+        })
+    }
+
+    /// Returns at the next tick (a tick already past: at once, and the grid moves on).
+    fn wait(&mut self) -> anyhow::Result<()> {
+        match self {
+            Pacer::BackToBack => {}
+            Pacer::Sleep(timer) => match timer.wait() {
+                Ok(_) | Err(TimerError::Interrupted) => {}
+                Err(e) => return Err(e.into()),
+            },
+            Pacer::Spin { period_ns, next_ns } => {
+                let mut now = now_ns();
+                while now < *next_ns && !shutdown_requested() {
+                    std::hint::spin_loop();
+                    now = now_ns();
+                }
+                *next_ns = tick_after(*next_ns, *period_ns, now);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The tick after `tick` on its grid of `period_ns`: the next one, or — when `now_ns` is
+/// already past that (the commander was late by a period or more) — the first one after
+/// `now_ns`, so a late send is not followed by a burst of catch-up sends.
+fn tick_after(tick: u64, period_ns: u64, now_ns: u64) -> u64 {
+    let next = tick + period_ns;
+    if next > now_ns {
+        next
+    } else {
+        now_ns + period_ns - (now_ns - next) % period_ns
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_after;
+
+    #[test]
+    fn a_late_commander_skips_to_the_next_tick_after_now_on_the_same_grid() {
+        let p = 1_000_000;
+        assert_eq!(
+            tick_after(5 * p, p, 5 * p + 10),
+            6 * p,
+            "on time: the next tick"
+        );
+        assert_eq!(tick_after(5 * p, p, 6 * p - 1), 6 * p);
+        assert_eq!(
+            tick_after(5 * p, p, 6 * p),
+            7 * p,
+            "exactly at it: the one after"
+        );
+        assert_eq!(
+            tick_after(5 * p, p, 8 * p + 3),
+            9 * p,
+            "late by periods: no burst"
+        );
+        for now in [6 * p + 1, 7 * p + p / 2, 20 * p - 1] {
+            let t = tick_after(5 * p, p, now);
+            assert!(t > now && t - now <= p && t.is_multiple_of(p), "{now} -> {t}");
+        }
+    }
 }
