@@ -455,7 +455,10 @@ mod tests {
         );
         for now in [6 * p + 1, 7 * p + p / 2, 20 * p - 1] {
             let t = tick_after(5 * p, p, now);
-            assert!(t > now && t - now <= p && t.is_multiple_of(p), "{now} -> {t}");
+            assert!(
+                t > now && t - now <= p && t.is_multiple_of(p),
+                "{now} -> {t}"
+            );
         }
     }
 }
