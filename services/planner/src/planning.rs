@@ -125,9 +125,15 @@ mod tests {
             axes: None,
         };
         let e = planner
-            .plan(&spec(Method::ZeroDisturbance, far))
+            .plan(&spec(Method::ZeroDisturbance, far.clone()))
             .unwrap_err();
         assert_eq!(e.status(), PlanStatus::OutOfReach);
+        // Free floating, the same goal is beyond the virtual manipulator's reach.
+        let mut floating = spec(Method::ZeroDisturbance, far);
+        floating.problem.base = BaseMode::FreeFloating;
+        let e = planner.plan(&floating).unwrap_err();
+        assert_eq!(e.status(), PlanStatus::OutOfReach);
+        assert!(e.to_string().contains("free-floating arm's reach"), "{e}");
         let e = planner
             .plan(&spec(Method::Relocate, Goal::Joints(vec![0.0; 3])))
             .unwrap_err();
