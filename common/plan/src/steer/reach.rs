@@ -89,7 +89,7 @@ fn held_reach(model: &Model, task: &EeTask) -> Option<f64> {
 pub struct FreeFloatingReach {
     /// `g_c`, spacecraft axes (m).
     pub centre_b: Vector3<f64>,
-    /// `Σ_k |v_k|` (m).
+    /// `Σ_k |v_k|`, plus each prismatic joint's share of its stroke (m).
     pub reach_m: f64,
 }
 
