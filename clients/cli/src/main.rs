@@ -20,6 +20,7 @@ mod render;
 mod replay_cmd;
 mod service_model;
 mod sim_cmd;
+mod spinner;
 mod status_cmd;
 mod status_verdict;
 mod values;

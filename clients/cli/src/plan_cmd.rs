@@ -203,7 +203,10 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     let outcome = if args.via_planner {
         crate::plan_remote::plan_via_planner(&model, &problem, &args.pipeline, args.fly)?
     } else {
-        let plan = edm_plan::plan(&model, &problem)
+        let plan =
+            crate::spinner::while_running(&format!("planning ({:?})", problem.method), || {
+                edm_plan::plan(&model, &problem)
+            })
             .map_err(|e| plan_output::refusal(e, &problem, args.verbose))?;
         Outcome::Local(Box::new(plan))
     };

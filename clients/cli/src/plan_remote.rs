@@ -149,8 +149,11 @@ pub(crate) fn plan_via_planner(
                 pipeline.prefix
             );
         }
-        let response = client
-            .call(req, ANSWER_TIMEOUT)
+        let waiting = format!(
+            "waiting for the edm-planner on edm/{}/plan",
+            pipeline.prefix
+        );
+        let response = crate::spinner::while_running(&waiting, || client.call(req, ANSWER_TIMEOUT))
             .with_context(|| format!("asking the edm-planner on edm/{}/plan", pipeline.prefix))?;
         remote_plan(model, &response)
     };
