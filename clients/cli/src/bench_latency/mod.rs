@@ -15,6 +15,7 @@ mod model;
 mod output;
 pub(crate) mod uds;
 
+use std::io::IsTerminal;
 use std::os::unix::net::UnixDatagram;
 use std::path::Path;
 use std::time::Duration;
@@ -274,6 +275,7 @@ fn iceoryx2(
     };
     // Let the service see the new commander before the first command.
     std::thread::sleep(Duration::from_millis(50));
+    announce("iceoryx2", args);
     let measured = drive(&mut link, &commands, args);
     drop(link);
     drop(bus);
@@ -325,10 +327,37 @@ fn sockets(args: &LatencyArgs, model: &str, cpu: Option<usize>) -> anyhow::Resul
     socket.connect(&theirs)?;
     let mut link = UdsLink::new(socket, args.mode)?;
     let commands = model::commands_for(crate::load_model(model)?)?;
+    announce("uds", args);
     let measured = drive(&mut link, &commands, args);
     let _ = link.socket.send(&[]);
     drop(server);
     measured
+}
+
+/// On a terminal, one line before a transport's run: what is measured and, paced, for about
+/// how long (a long paced run prints nothing else until its table). Nothing is drawn during
+/// the run, which would cost CPU time beside the commander.
+fn announce(transport: &str, args: &LatencyArgs) {
+    if !std::io::stderr().is_terminal() {
+        return;
+    }
+    let commands = args.warmup + args.samples;
+    let length = if args.rate > 0.0 {
+        format!(", about {:.0} s", commands as f64 / args.rate)
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "measuring {transport} ({} mode, {}): {} warm-up + {} timed commands{length}",
+        args.mode.name(),
+        if args.rate > 0.0 {
+            format!("{} Hz", args.rate)
+        } else {
+            "back to back".to_string()
+        },
+        args.warmup,
+        args.samples
+    );
 }
 
 /// The commander: warm-up, then `--samples` timed commands.
