@@ -74,6 +74,7 @@
 
 mod chain;
 mod checks;
+mod detour;
 mod driver;
 mod flow;
 mod guesses;
