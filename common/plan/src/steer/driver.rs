@@ -42,35 +42,6 @@ pub fn ee_goal_path_with<'m>(
 ) -> Result<(EePath<'m>, EeGoalReport), PlanError> {
     validate(model, from, &goal_n, opts)?;
     refuse_beyond_reach(model, &task, from, &goal_n)?;
-    if std::env::var_os("EDM_SWIM_DIAG").is_some() {
-        super::detour::swim_diag(model, from, task, opts)?;
-    }
-    if std::env::var_os("EDM_DIAGNOSE").is_some() {
-        super::detour::diagnose(model, from, task, goal_n, opts)?;
-    }
-    if std::env::var_os("EDM_DETOUR_ONLY").is_some() {
-        let nodes: usize = std::env::var("EDM_EXPLORE_NODES")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0);
-        let travel: f64 = std::env::var("EDM_EXPLORE_TRAVEL")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0.5);
-        let found = if nodes > 0 {
-            super::detour::explore_path(model, from, task, goal_n, opts, nodes, travel)?
-        } else {
-            super::detour::detour_path(model, from, task, goal_n, opts)?
-        };
-        return match found {
-            Some(v) => Ok(v),
-            None => Err(PlanError::ZeroDisturbanceNotFound {
-                goal_n: goal_n.iter().copied().collect(),
-                best_error_m: f64::NAN,
-                attempts: "detours".into(),
-            }),
-        };
-    }
     let first = match solve_direct(model, from, task, goal_n, opts) {
         Ok((path, report)) => return Ok((EePath::Single(Box::new(path)), report)),
         Err(e @ PlanError::ZeroDisturbanceNotFound { .. }) => e,
@@ -104,15 +75,6 @@ impl JointPath for EePath<'_> {
 /// One horizontal path, reparameterised by joint arc length.
 pub(super) type Single<'m> = ArcLengthPath<HorizontalPath<'m>>;
 
-/// Which initial controls a single-path search tries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum GuessSet {
-    /// Every initial control, in turn.
-    All,
-    /// Only the kernel flow (cheap; for the many short searches of a detour).
-    KernelFlowOnly,
-}
-
 /// One horizontal path from the first initial control that converges and passes the checks.
 pub(super) fn solve_direct<'m>(
     model: &'m Model,
@@ -120,18 +82,6 @@ pub(super) fn solve_direct<'m>(
     task: EeTask,
     goal_n: Vector3<f64>,
     opts: &EeSteerOptions,
-) -> Result<(Single<'m>, EeGoalReport), PlanError> {
-    solve_direct_with(model, from, task, goal_n, opts, GuessSet::All)
-}
-
-/// [`solve_direct`] with a choice of initial controls.
-pub(super) fn solve_direct_with<'m>(
-    model: &'m Model,
-    from: &[f64],
-    task: EeTask,
-    goal_n: Vector3<f64>,
-    opts: &EeSteerOptions,
-    set: GuessSet,
 ) -> Result<(Single<'m>, EeGoalReport), PlanError> {
     validate(model, from, &goal_n, opts)?;
     let dims = task.dims;
@@ -155,7 +105,6 @@ pub(super) fn solve_direct_with<'m>(
     let reference = Reference {
         x0: x0v.clone(),
         goal: goal.clone(),
-        circle: None,
     };
     // A kernel failure on the way ends the flow like a collapsed `A N`: the other initial
     // controls are still tried (as a failed Newton attempt does).
@@ -180,7 +129,7 @@ pub(super) fn solve_direct_with<'m>(
     let mut others_added = false;
     let mut next = 0;
     loop {
-        if next == guesses.len() && !others_added && set == GuessSet::All {
+        if next == guesses.len() && !others_added {
             others_added = true;
             let more = ordered_guesses(
                 model,

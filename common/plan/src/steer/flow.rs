@@ -67,25 +67,13 @@ const FIT_NODES: usize = 200;
 pub(super) struct Reference {
     pub(super) x0: DVector<f64>,
     pub(super) goal: DVector<f64>,
-    /// A closed loop added to the line: the circle of radius `r` (m) in the plane of axes
-    /// `(i, j)`, starting and ending at the line's point.
-    pub(super) circle: Option<(usize, usize, f64)>,
 }
 
 impl Reference {
     /// `(x_r(s), x_r'(s))`.
     fn at(&self, s: f64) -> (DVector<f64>, DVector<f64>) {
         let d = &self.goal - &self.x0;
-        let mut x = &self.x0 + &d * s;
-        let mut v = d;
-        if let Some((i, j, r)) = self.circle {
-            let a = 2.0 * std::f64::consts::PI * s;
-            x[i] += r * (a.cos() - 1.0);
-            x[j] += r * a.sin();
-            v[i] -= 2.0 * std::f64::consts::PI * r * a.sin();
-            v[j] += 2.0 * std::f64::consts::PI * r * a.cos();
-        }
-        (x, v)
+        (&self.x0 + &d * s, d)
     }
 }
 
@@ -166,39 +154,13 @@ fn integrate(
     q0: &[f64],
     reference: &Reference,
 ) -> Result<Option<Vec<Node>>, PlanError> {
-    let (nodes, complete) = integrate_partial(task, q0, reference)?;
-    if !complete {
-        return Ok(None);
-    }
-    let end = &nodes[nodes.len() - 1].1;
-    let err = (task.position(end.as_slice())? - &reference.goal).norm();
-    Ok((err <= END_TOL_M).then_some(nodes))
-}
-
-/// How far from the reference's goal (m) the kernel flow from `q0` ends, where it stops.
-pub(super) fn kernel_flow_miss(
-    task: &mut Task<'_>,
-    q0: &[f64],
-    reference: &Reference,
-) -> Result<f64, PlanError> {
-    let (nodes, _) = integrate_partial(task, q0, reference)?;
-    let end = &nodes[nodes.len() - 1].1;
-    Ok((task.position(end.as_slice())? - &reference.goal).norm())
-}
-
-/// The flow's accepted nodes as far as it goes, and whether it reached `s = 1`.
-fn integrate_partial(
-    task: &mut Task<'_>,
-    q0: &[f64],
-    reference: &Reference,
-) -> Result<(Vec<Node>, bool), PlanError> {
     let mut nodes = vec![(0.0, DVector::from_column_slice(q0))];
     let mut s = 0.0;
     let mut h: f64 = 0.02;
     let mut taken = 0;
     while s < 1.0 {
         if taken >= MAX_STEPS || h < 1e-9 {
-            return Ok((nodes, false));
+            return Ok(None);
         }
         taken += 1;
         h = h.min(1.0 - s);
@@ -217,7 +179,7 @@ fn integrate_partial(
         };
         let err = (&full - &half).norm() / 15.0;
         if !err.is_finite() {
-            return Ok((nodes, false));
+            return Ok(None);
         }
         if err <= STEP_TOL {
             s = if 1.0 - s - h < 1e-12 { 1.0 } else { s + h };
@@ -231,7 +193,9 @@ fn integrate_partial(
         };
         h *= factor.clamp(0.2, 4.0);
     }
-    Ok((nodes, true))
+    let end = &nodes[nodes.len() - 1].1;
+    let err = (task.position(end.as_slice())? - &reference.goal).norm();
+    Ok((err <= END_TOL_M).then_some(nodes))
 }
 
 /// The position on the accepted path at `s`: one RK4 step from the accepted node at or

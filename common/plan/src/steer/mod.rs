@@ -74,7 +74,6 @@
 
 mod chain;
 mod checks;
-mod detour;
 mod driver;
 mod flow;
 mod guesses;
