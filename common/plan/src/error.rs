@@ -3,6 +3,42 @@
 use edm_dynamics::KernelError;
 use edm_lines::LineError;
 
+/// Where the kernel flow — the end effector moved straight to the goal inside `Ker(Z2)` —
+/// stopped, and why: there the arm's motions that leave the spacecraft undisturbed cannot
+/// move the end effector along one direction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowStall {
+    /// The configuration where the flow stopped (rad or m).
+    pub q: Vec<f64>,
+    /// How far from the goal the end effector stopped (m).
+    pub distance_m: f64,
+    /// The direction the motions inside `Ker(Z2)` lost there: unit, inertial axes (the
+    /// task's first axes).
+    pub lost_direction_n: Vec<f64>,
+    /// The smallest singular value of `A N` there (m/rad): how little the end effector
+    /// moves along that direction per radian of such motion.
+    pub sigma_min_m_per_rad: f64,
+}
+
+impl std::fmt::Display for FlowStall {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let dir: Vec<String> = self
+            .lost_direction_n
+            .iter()
+            .map(|v| format!("{v:.2}"))
+            .collect();
+        write!(
+            f,
+            "moved straight towards it without disturbing the spacecraft, the end effector \
+             stops {:.3} m short, where such motions can no longer move it along ({}) \
+             (smallest singular value of A N {:.1e} m/rad)",
+            self.distance_m,
+            dir.join(", "),
+            self.sigma_min_m_per_rad
+        )
+    }
+}
+
 /// Everything that can go wrong while planning.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
@@ -36,15 +72,19 @@ pub enum PlanError {
          {error_m:.3e} m from it)"
     )]
     IkFailed { target: Vec<f64>, error_m: f64 },
-    /// One sentence; the attempts behind it are in `attempts` ([`PlanError::detail`]).
+    /// One sentence, with the reason the straight motion stops where the kernel flow
+    /// found one; the attempts behind it are in `attempts` ([`PlanError::detail`]).
     #[error(
         "no zero-disturbance path found to the end-effector goal {goal_n:?} m: the closest \
-         attempt ends {best_error_m:.3e} m from it"
+         attempt ends {best_error_m:.3e} m from it{}",
+        stall.as_ref().map_or(String::new(), |s| format!("; {s}"))
     )]
     ZeroDisturbanceNotFound {
         goal_n: Vec<f64>,
         best_error_m: f64,
         attempts: String,
+        /// Where and why the kernel flow along the straight end-effector line stopped.
+        stall: Option<FlowStall>,
     },
     #[error(
         "the end-effector goal is {distance_m:.3} m from the shoulder, beyond the arm's reach \

@@ -40,7 +40,7 @@ pub mod trajectory;
 pub mod zero;
 
 pub use ee::{BaseMode, EeTask};
-pub use error::PlanError;
+pub use error::{FlowStall, PlanError};
 pub use metrics::{Metrics, compute_metrics};
 pub use pose::SpacecraftPose;
 pub use problem::{

@@ -346,3 +346,85 @@ fn the_kernel_flow_solves_a_7_dof_goal_held_and_free_floating() {
         assert!(err <= 1e-6, "{err}");
     }
 }
+
+/// A 7-DOF goal the straight zero-disturbance motion cannot reach (held start 0 of the
+/// survey, 0.3 m along +y): the refusal says where that motion stops and which direction it
+/// lost. Checked independently of the planner at the reported configuration: `Ker(Z2)` from
+/// an SVD of the kernel's `Z2`, the end-effector Jacobian by central differences of forward
+/// kinematics.
+#[test]
+fn a_refused_7_dof_goal_names_where_and_why_the_straight_motion_stops() {
+    let m = edm_model::builtin::resolve("arm7_large_spacecraft")
+        .unwrap()
+        .model;
+    let q0 = [0.0, 0.6, 0.0, -1.0, 0.0, 0.9, 0.0];
+    let pose = SpacecraftPose::default();
+    let task = EeTask {
+        frame: m.end_effector(),
+        pose,
+        dims: 3,
+        mode: BaseMode::Held,
+    };
+    let goal = ee_n(&m, &q0, &pose) + Vector3::new(0.0, 0.3, 0.0);
+    // Only the kernel flow and one short Newton attempt: the refusal is what is tested.
+    let quick = EeSteerOptions {
+        max_iterations: 2,
+        max_segments: 1,
+        rich_basis: 0,
+        ik_seeds: 0,
+        locus_candidates: 0,
+        continuation_stages: 1,
+        ..EeSteerOptions::default()
+    };
+    let err = match ee_goal_path_with(&m, &q0, task, goal, &quick) {
+        Err(e) => e,
+        Ok((_, report)) => panic!("solved: {report:?}"),
+    };
+    let text = err.to_string();
+    let PlanError::ZeroDisturbanceNotFound {
+        stall: Some(stall), ..
+    } = err
+    else {
+        panic!("no stall reported: {err:?}");
+    };
+    assert!(text.contains("stops") && text.contains("short"), "{text}");
+    // Where: the reported distance is the end effector's, by forward kinematics.
+    let x = ee_n(&m, &stall.q, &pose);
+    assert!(((x - goal).norm() - stall.distance_m).abs() < 1e-9);
+    assert!(stall.distance_m > 1e-3, "{stall:?}");
+    // Why: A N at that configuration, from an independent null basis and Jacobian.
+    let n = m.dof();
+    let mut ws = Workspace::new(&m);
+    disturbance_matrix(&m, &mut ws, &stall.q).unwrap();
+    let z2 = nalgebra::DMatrix::from_fn(3, n, |r, c| ws.z2()[(r, c)]);
+    // Ker(Z2): the eigenvectors of Zᵀ Z (7 × 7, symmetric) with the n − 3 smallest
+    // eigenvalues (Z2 has full row rank here).
+    let eig = (z2.transpose() * &z2).symmetric_eigen();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    assert!(eig.eigenvalues[order[n - 3]] > 1e6 * eig.eigenvalues[order[n - 4]].abs());
+    let kernel = nalgebra::DMatrix::from_fn(n, n - 3, |r, c| eig.eigenvectors[(r, order[c])]);
+    assert!((&z2 * &kernel).norm() < 1e-12 * z2.norm());
+    let h = 1e-6;
+    let a = nalgebra::DMatrix::from_fn(3, n, |r, c| {
+        let mut up = stall.q.clone();
+        let mut down = stall.q.clone();
+        up[c] += h;
+        down[c] -= h;
+        (ee_n(&m, &up, &pose)[r] - ee_n(&m, &down, &pose)[r]) / (2.0 * h)
+    });
+    let an = &a * &kernel;
+    let sv = an.clone().svd(false, false).singular_values;
+    let mut sorted: Vec<f64> = sv.iter().copied().collect();
+    sorted.sort_by(f64::total_cmp);
+    let u = nalgebra::DVector::from_column_slice(&stall.lost_direction_n);
+    assert!((u.norm() - 1.0).abs() < 1e-12);
+    assert!(
+        (sorted[0] - stall.sigma_min_m_per_rad).abs() < 1e-6,
+        "{sorted:?} vs {stall:?}"
+    );
+    // The lost direction: motions inside Ker(Z2) barely move the end effector along it,
+    // while they move it along the others at least ten times as much.
+    assert!((an.transpose() * &u).norm() <= 1.01 * sorted[0] + 1e-6);
+    assert!(sorted[1] > 10.0 * sorted[0], "{sorted:?}");
+}

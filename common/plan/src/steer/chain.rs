@@ -93,9 +93,11 @@ pub(super) fn chain_path<'m>(
             goal_n,
             best_error_m,
             attempts,
+            stall,
         } => Err(PlanError::ZeroDisturbanceNotFound {
             goal_n,
             best_error_m,
+            stall,
             attempts: if failures.is_empty() {
                 attempts
             } else {

@@ -6,7 +6,7 @@ use nalgebra::{DVector, Vector3};
 
 use super::chain::chain_path;
 use super::checks::{dopri_endpoint, within_limits};
-use super::flow::{Reference, kernel_flow_control};
+use super::flow::{FlowOutcome, Reference, kernel_flow_control};
 use super::guesses::ordered_guesses;
 use super::newton::{Band, continuation, newton};
 use super::options::{Attempt, AttemptOutcome, EeGoalReport, EeSteerOptions, InitialGuess};
@@ -108,9 +108,13 @@ pub(super) fn solve_direct<'m>(
     };
     // A kernel failure on the way ends the flow like a collapsed `A N`: the other initial
     // controls are still tried (as a failed Newton attempt does).
+    let mut stall = None;
     match kernel_flow_control(&mut t, from, &reference, opts.basis) {
-        Ok(Some(c)) => guesses.push((InitialGuess::KernelFlow, c)),
-        Ok(None) | Err(PlanError::Kernel(_)) | Err(PlanError::IntegrationFailed { .. }) => {}
+        Ok(FlowOutcome::Control(c)) => guesses.push((InitialGuess::KernelFlow, c)),
+        Ok(FlowOutcome::Stalled(s)) => stall = Some(s),
+        Ok(FlowOutcome::None)
+        | Err(PlanError::Kernel(_))
+        | Err(PlanError::IntegrationFailed { .. }) => {}
         Err(e) => return Err(e),
     }
     let mut problem = Problem {
@@ -190,6 +194,7 @@ pub(super) fn solve_direct<'m>(
             })
             .collect::<Vec<_>>()
             .join("; "),
+        stall,
     })
 }
 

@@ -17,7 +17,9 @@
 //! same path up to the truncation of the basis: Newton's method on path space
 //! ([`super::newton`]) starts next to its solution and only polishes. Where `A N` is
 //! nearly singular along the way, or the feedback cannot hold the line, the flow gives no
-//! control (the other initial controls are tried).
+//! control (the other initial controls are tried) but says where it stopped and which
+//! end-effector direction `A N` lost there ([`FlowStall`], carried by the refusal if no
+//! other control succeeds either).
 //!
 //! Measured on `arm7_large_spacecraft` (docs/EXPERIMENTS.md §5b): where the flow reaches the
 //! goal, one Newton iteration polishes it (median plan 128 ms instead of 314 ms); it solved
@@ -43,7 +45,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::task::Task;
-use crate::error::PlanError;
+use crate::error::{FlowStall, PlanError};
 use crate::horizontal::{Controls, legendre_basis};
 
 /// Below this smallest singular value of `A N` (m/rad) the pseudo-inverse is damped.
@@ -153,14 +155,63 @@ fn integrate(
     task: &mut Task<'_>,
     q0: &[f64],
     reference: &Reference,
-) -> Result<Option<Vec<Node>>, PlanError> {
+) -> Result<Result<Vec<Node>, FlowStall>, PlanError> {
+    let (nodes, complete) = integrate_partial(task, q0, reference)?;
+    let end = &nodes[nodes.len() - 1].1;
+    let distance_m = (task.position(end.as_slice())? - &reference.goal).norm();
+    if complete && distance_m <= END_TOL_M {
+        return Ok(Ok(nodes));
+    }
+    stall_at(task, end.as_slice(), distance_m).map(Err)
+}
+
+/// Why the flow stopped at `q`, `distance_m` from the goal: the smallest singular value of
+/// `A N` there and its task direction.
+fn stall_at(task: &mut Task<'_>, q: &[f64], distance_m: f64) -> Result<FlowStall, PlanError> {
+    let (a, nb) = task.kin.task_and_null(q)?;
+    let svd = (&a * &nb).svd(true, false);
+    let (k, sigma) =
+        svd.singular_values
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |best, (i, v)| if v < best.1 { (i, v) } else { best },
+            );
+    let mut lost: Vec<f64> = svd
+        .u
+        .as_ref()
+        .map_or_else(Vec::new, |u| u.column(k).iter().copied().collect());
+    // A direction has two senses: give the one whose largest component is positive.
+    let largest = lost
+        .iter()
+        .copied()
+        .fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
+    if largest < 0.0 {
+        lost.iter_mut().for_each(|v| *v = -*v);
+    }
+    Ok(FlowStall {
+        q: q.to_vec(),
+        distance_m,
+        lost_direction_n: lost,
+        sigma_min_m_per_rad: sigma,
+    })
+}
+
+/// The flow's accepted nodes as far as it goes, and whether it reached `s = 1`.
+fn integrate_partial(
+    task: &mut Task<'_>,
+    q0: &[f64],
+    reference: &Reference,
+) -> Result<(Vec<Node>, bool), PlanError> {
     let mut nodes = vec![(0.0, DVector::from_column_slice(q0))];
     let mut s = 0.0;
     let mut h: f64 = 0.02;
     let mut taken = 0;
     while s < 1.0 {
         if taken >= MAX_STEPS || h < 1e-9 {
-            return Ok(None);
+            return Ok((nodes, false));
         }
         taken += 1;
         h = h.min(1.0 - s);
@@ -179,7 +230,7 @@ fn integrate(
         };
         let err = (&full - &half).norm() / 15.0;
         if !err.is_finite() {
-            return Ok(None);
+            return Ok((nodes, false));
         }
         if err <= STEP_TOL {
             s = if 1.0 - s - h < 1e-12 { 1.0 } else { s + h };
@@ -193,9 +244,7 @@ fn integrate(
         };
         h *= factor.clamp(0.2, 4.0);
     }
-    let end = &nodes[nodes.len() - 1].1;
-    let err = (task.position(end.as_slice())? - &reference.goal).norm();
-    Ok((err <= END_TOL_M).then_some(nodes))
+    Ok((nodes, true))
 }
 
 /// The position on the accepted path at `s`: one RK4 step from the accepted node at or
@@ -215,22 +264,35 @@ fn position_at(
     rk4_step(task, *si, q, h, reference)
 }
 
+/// What the kernel flow gave.
+#[derive(Debug)]
+pub(super) enum FlowOutcome {
+    /// An initial control.
+    Control(Controls),
+    /// The flow stopped short of the goal, for this reason.
+    Stalled(FlowStall),
+    /// No control: the arm has no more null directions than task axes, or the fit broke
+    /// down.
+    None,
+}
+
 /// An initial control of `basis` Legendre polynomials per joint from the kernel flow from
-/// `q0` along `reference` (see the module docs), or `None` where the flow breaks down or the
-/// arm has no more null directions than task axes.
+/// `q0` along `reference` (see the module docs), or why the flow stopped, or nothing where
+/// the arm has no more null directions than task axes.
 pub(super) fn kernel_flow_control(
     task: &mut Task<'_>,
     q0: &[f64],
     reference: &Reference,
     basis: usize,
-) -> Result<Option<Controls>, PlanError> {
+) -> Result<FlowOutcome, PlanError> {
     let n = q0.len();
     let (_, nb) = task.kin.task_and_null(q0)?;
     if nb.ncols() <= task.dims {
-        return Ok(None);
+        return Ok(FlowOutcome::None);
     }
-    let Some(nodes) = integrate(task, q0, reference)? else {
-        return Ok(None);
+    let nodes = match integrate(task, q0, reference)? {
+        Ok(nodes) => nodes,
+        Err(stall) => return Ok(FlowOutcome::Stalled(stall)),
     };
     // Legendre coefficients c_k = ∫₀¹ q'(s) φ_k(s) ds by composite Simpson on uniform nodes.
     let mut c = DMatrix::<f64>::zeros(n, basis);
@@ -238,10 +300,10 @@ pub(super) fn kernel_flow_control(
     for i in 0..=FIT_NODES {
         let s = i as f64 / FIT_NODES as f64;
         let Some(q) = position_at(task, &nodes, s, reference)? else {
-            return Ok(None);
+            return Ok(FlowOutcome::None);
         };
         let Some(dq) = rate(task, s, q.as_slice(), reference)? else {
-            return Ok(None);
+            return Ok(FlowOutcome::None);
         };
         let weight = if i == 0 || i == FIT_NODES {
             1.0
@@ -263,7 +325,7 @@ pub(super) fn kernel_flow_control(
             coefficients[k * n + j] = c[(j, k)];
         }
     }
-    Ok(Some(Controls {
+    Ok(FlowOutcome::Control(Controls {
         n,
         k: basis,
         c: coefficients,

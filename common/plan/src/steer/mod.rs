@@ -57,7 +57,9 @@
 //!    joined by [`crate::chain::RestChain`], which stops at every junction (continuous joint
 //!    velocity). If that fails too, the planner returns
 //!    [`PlanError::ZeroDisturbanceNotFound`] with the best error and each attempt's outcome
-//!    — never a path that misses. A goal beyond a proven bound is refused at once, before
+//!    — never a path that misses — and, where the kernel flow stopped short, where it
+//!    stopped and the end-effector direction that motions inside `Ker(Z2)` lost there
+//!    ([`crate::FlowStall`]: the reason a person reads first). A goal beyond a proven bound is refused at once, before
 //!    any search (`steer/reach.rs`): held, beyond the chain's length from the shoulder
 //!    ([`PlanError::OutOfReach`]); free floating, beyond the virtual manipulator's reach
 //!    about the fixed centre of mass ([`PlanError::BeyondFreeFloatingReach`]).
