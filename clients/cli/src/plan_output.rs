@@ -156,6 +156,17 @@ pub(crate) fn refusal(e: PlanError, problem: &PlanProblem, verbose: bool) -> any
     if let Some(detail) = e.detail() {
         if verbose {
             eprintln!("edm plan: the attempts: {detail}");
+            if let PlanError::ZeroDisturbanceNotFound {
+                stall: Some(stall), ..
+            } = &e
+            {
+                let q: Vec<String> = stall.q.iter().map(|v| format!("{v:.6}")).collect();
+                eprintln!(
+                    "edm plan: the straight zero-disturbance motion stopped at q = [{}] (model \
+                     order, rad or m)",
+                    q.join(", ")
+                );
+            }
         } else {
             tracing::info!("--verbose lists the attempts behind the refusal");
         }

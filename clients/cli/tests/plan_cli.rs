@@ -162,3 +162,53 @@ fn min_peak_torque_timing_lowers_the_hot_spot_peak_and_auto_keeps_the_limits() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("min-peak-torque"), "{err}");
 }
+
+/// A 7-DOF goal the zero-disturbance planner cannot reach (held start 0 of the survey in
+/// docs/EXPERIMENTS.md §5b, 0.3 m along +y): exit code 1, the refusal's one sentence says
+/// where the straight motion stops and which direction it lost, and `--verbose` gives the
+/// configuration where it stopped (seven joint values, inside the model's limits).
+#[test]
+fn a_refused_7_dof_plan_says_why_and_verbose_says_where() {
+    let out = Command::new(env!("CARGO_BIN_EXE_edm"))
+        .args([
+            "plan",
+            "--model",
+            "arm7_large_spacecraft",
+            "--method",
+            "zero-disturbance",
+            "--from=0.0,0.6,0.0,-1.0,0.0,0.9,0.0",
+            "--to-ee=2.522863374331857,0.28206244146376064,0.10948438279788714",
+            "--duration",
+            "2",
+            "--verbose",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(out.stdout.is_empty());
+    assert!(
+        stderr.contains("no zero-disturbance path found")
+            && stderr.contains("m short, where such motions can no longer move it along ("),
+        "{stderr}"
+    );
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("stopped at q = ["))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    let inside = &line[line.find('[').unwrap() + 1..line.find(']').unwrap()];
+    let q: Vec<f64> = inside.split(", ").map(|v| v.parse().unwrap()).collect();
+    let model = edm_model::builtin::resolve("arm7_large_spacecraft")
+        .unwrap()
+        .model;
+    assert_eq!(q.len(), model.dof());
+    for (j, v) in model.joints().iter().zip(&q) {
+        if let Some((lo, hi)) = j.limits.position {
+            assert!(
+                *v >= lo && *v <= hi,
+                "{} = {v} outside [{lo}, {hi}]",
+                j.name
+            );
+        }
+    }
+}
