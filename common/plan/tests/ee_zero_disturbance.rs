@@ -350,8 +350,8 @@ fn the_kernel_flow_solves_a_7_dof_goal_held_and_free_floating() {
 /// A 7-DOF goal the straight zero-disturbance motion cannot reach (held start 0 of the
 /// survey, 0.3 m along +y): the refusal says where that motion stops and which direction it
 /// lost. Checked independently of the planner at the reported configuration: `Ker(Z2)` from
-/// an eigen decomposition of the kernel's `Z2ᵀ Z2`, the end-effector Jacobian by central differences
-/// of forward kinematics.
+/// an eigen decomposition of the kernel's `Z2ᵀ Z2`, the end-effector Jacobian by central
+/// differences of forward kinematics.
 #[test]
 fn a_refused_7_dof_goal_names_where_and_why_the_straight_motion_stops() {
     let m = edm_model::builtin::resolve("arm7_large_spacecraft")
