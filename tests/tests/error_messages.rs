@@ -140,3 +140,54 @@ fn an_unusable_root_path_is_named_once_with_what_to_check() {
         pipeline.all_files()
     );
 }
+
+#[test]
+fn benchmark_sizes_and_rates_out_of_range_are_refused_naming_the_argument() {
+    // Before: `--iterations 99999999999999` aborted on an 800 TB allocation, and
+    // `--rate 1e-300` waited forever for its first tick.
+    let mut pipeline = Pipeline::new("errors-bench");
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["bench", "kernel", "--iterations", "99999999999999"],
+            "--iterations",
+        ),
+        (
+            &["bench", "kernel", "--warmup", "99999999999999"],
+            "--warmup",
+        ),
+        (
+            &["bench", "latency", "--transport", "uds", "--rate", "1e-300"],
+            "--rate",
+        ),
+        (
+            &["bench", "latency", "--transport", "uds", "--rate", "0.5"],
+            "--rate",
+        ),
+        (
+            &[
+                "bench",
+                "latency",
+                "--transport",
+                "uds",
+                "--samples",
+                "999999999999999",
+            ],
+            "--samples",
+        ),
+    ];
+    for (args, names) in cases {
+        let message = error_of(&mut pipeline, "edm", args);
+        check("edm", args, &message, names);
+        assert!(
+            message.contains("must be in")
+                || message.contains("give 0")
+                || message.contains("at most"),
+            "edm {args:?}: the message does not give the allowed range:\n{message}"
+        );
+    }
+    assert!(
+        pipeline.all_files().shm.is_empty(),
+        "{:?}",
+        pipeline.all_files()
+    );
+}

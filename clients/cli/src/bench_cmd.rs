@@ -46,10 +46,10 @@ pub(crate) enum BenchCommand {
 pub(crate) struct KernelArgs {
     #[arg(long, default_value = edm_model::builtin::DEFAULT_MODEL)]
     model: String,
-    /// Timed calls per stage.
+    /// Timed calls per stage (1 to 100000000).
     #[arg(long, default_value_t = 200_000)]
     iterations: usize,
-    /// Untimed calls per stage first.
+    /// Untimed calls per stage first (at most 100000000).
     #[arg(long, default_value_t = 20_000)]
     warmup: usize,
     #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -162,8 +162,21 @@ fn time_stage(
     })
 }
 
+/// The most `--iterations` (and `--warmup`) per stage: 800 MB of samples, a few minutes.
+const MAX_ITERATIONS: usize = 100_000_000;
+
 fn kernel(args: &KernelArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(args.iterations > 0, "--iterations must be positive");
+    anyhow::ensure!(
+        (1..=MAX_ITERATIONS).contains(&args.iterations),
+        "--iterations {}: must be in 1..={MAX_ITERATIONS} (each stage keeps every sample, 8 \
+         bytes each)",
+        args.iterations
+    );
+    anyhow::ensure!(
+        args.warmup <= MAX_ITERATIONS,
+        "--warmup {}: at most {MAX_ITERATIONS}",
+        args.warmup
+    );
     let model = crate::load_model(&args.model)?;
     let n = model.dof();
     let mut timings = Vec::with_capacity(STAGES.len());

@@ -77,7 +77,8 @@ pub(crate) struct LatencyArgs {
     /// (`--pin 0,1`). A running service (`--transport iceoryx2`) is not moved.
     #[arg(long)]
     pin: Option<String>,
-    /// Commands per second; 0 = back to back (the next as soon as the report is held).
+    /// Commands per second, 1 to 100000; 0 = back to back (the next as soon as the report
+    /// is held).
     /// Between commands the commander sleeps on a timer; in poll mode with `--pin` it
     /// spins on its own CPU instead (a polling client on a dedicated core).
     #[arg(long, default_value_t = 1000.0)]
@@ -124,6 +125,12 @@ impl Measured {
     }
 }
 
+/// The slowest `--rate` (Hz) other than 0: a slower one would take hours for a useful
+/// number of samples (and a period beyond the timer's range never fires).
+const MIN_RATE_HZ: f64 = 1.0;
+/// The fastest `--rate` (Hz): the service's loop runs at most this often.
+const MAX_RATE_HZ: f64 = 100_000.0;
+
 /// The CPUs of `--pin A,B`: (commander, services).
 fn parse_pin(pin: &str) -> anyhow::Result<(usize, usize)> {
     let parts: Vec<&str> = pin.split(',').map(str::trim).collect();
@@ -139,8 +146,8 @@ fn parse_pin(pin: &str) -> anyhow::Result<(usize, usize)> {
 
 pub(crate) fn run(args: LatencyArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
-        args.rate.is_finite() && (0.0..=100_000.0).contains(&args.rate),
-        "--rate {}: must be in [0, 100000] Hz (0 = back to back)",
+        args.rate == 0.0 || (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&args.rate),
+        "--rate {}: give 0 (back to back) or {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz",
         args.rate
     );
     anyhow::ensure!(
