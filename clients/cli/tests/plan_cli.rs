@@ -118,6 +118,58 @@ fn a_bad_duration_is_a_clear_error() {
     }
 }
 
+/// A start or joint goal outside a joint's position limits (the Table 1 arm: ±π) is refused
+/// before any planning, naming the configuration, the joint, its value and the range — for
+/// every method (before: a straight plan to 100 rad was returned with a limit warning, and
+/// the hot-spot search for 1e300 rad said only "the grid search found no path").
+#[test]
+fn a_start_or_goal_outside_the_joint_limits_is_refused_naming_the_joint() {
+    let cases = [
+        (
+            "--from=-4,0.349",
+            "--to=-1.047,2.094",
+            "the start configuration",
+            "'joint1' at -4 ",
+        ),
+        (
+            "--from=-2.618,0.349",
+            "--to=0,100",
+            "the joint goal",
+            "'joint2' at 100 ",
+        ),
+        (
+            "--from=-2.618,0.349",
+            "--to=1e300,0",
+            "the joint goal",
+            "'joint1' at 1e300 ",
+        ),
+    ];
+    for method in ["straight", "hot-spot"] {
+        for (from, to, what, joint) in cases {
+            let out = Command::new(env!("CARGO_BIN_EXE_edm"))
+                .args([
+                    "plan",
+                    "--model",
+                    "table1_two_link",
+                    "--method",
+                    method,
+                    from,
+                    to,
+                ])
+                .args(["--duration", "1"])
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(1), "{method} {from} {to}: {err}");
+            assert!(
+                err.contains(what) && err.contains(joint) && err.contains("position limits [-3.14"),
+                "{method} {from} {to}: {err}"
+            );
+            assert!(out.stdout.is_empty(), "{method}: printed a plan");
+        }
+    }
+}
+
 /// `--profile min-peak-torque` (issue 15, item 6) on the hot-spot path: over 1 s a peak wheel
 /// torque under a tenth of the constant-acceleration profile's, with no joint faster or
 /// accelerating harder; `auto` within the limits by finite differences of the positions and

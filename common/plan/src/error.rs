@@ -113,6 +113,18 @@ pub enum PlanError {
     NoGraphPath,
     #[error("{what} has a value that is not finite (index {index})")]
     NotFinite { what: &'static str, index: usize },
+    #[error(
+        "{what}: joint '{joint}' at {} is outside its position limits [{lower}, {upper}] \
+         (rad or m)",
+        readable(*.value)
+    )]
+    OutsideLimits {
+        what: &'static str,
+        joint: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
     #[error("the model has no frame '{0}'")]
     UnknownFrameName(String),
     #[error(
@@ -151,5 +163,15 @@ impl PlanError {
             PlanError::ZeroDisturbanceNotFound { attempts, .. } => Some(attempts),
             _ => None,
         }
+    }
+}
+
+/// `v` in plain decimals when it has few digits, else in scientific notation (a value of
+/// 1e300 given by a user would otherwise print 301 digits).
+fn readable(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }

@@ -34,9 +34,9 @@ const PLANE_TOLERANCE_M: f64 = 1e-9;
 /// Plans `problem` on `model` (see the module docs).
 pub fn plan(model: &Model, problem: &PlanProblem) -> Result<Plan, PlanError> {
     let n = model.dof();
-    check_configuration("the start configuration", &problem.from, n)?;
+    check_configuration(model, "the start configuration", &problem.from, n)?;
     if let Goal::Joints(q) = &problem.goal {
-        check_configuration("the joint goal", q, n)?;
+        check_configuration(model, "the joint goal", q, n)?;
     }
     let (frame, frame_name, is_default) = resolve_frame(model, problem.ee_frame.as_deref())?;
     let pose = SpacecraftPose::default();
@@ -234,7 +234,15 @@ fn unreachable_goal<T>() -> Result<T, PlanError> {
     Err(PlanError::NotPositive("end-effector goal"))
 }
 
-fn check_configuration(what: &'static str, q: &[f64], n: usize) -> Result<(), PlanError> {
+/// `q` has one finite value per joint, each inside the joint's position limits (a path
+/// that starts or ends outside them cannot be flown, and a hot-spot grid cannot span a goal
+/// far outside them).
+fn check_configuration(
+    model: &Model,
+    what: &'static str,
+    q: &[f64],
+    n: usize,
+) -> Result<(), PlanError> {
     if q.len() != n {
         return Err(PlanError::WrongLength {
             what,
@@ -244,6 +252,19 @@ fn check_configuration(what: &'static str, q: &[f64], n: usize) -> Result<(), Pl
     }
     if let Some(j) = q.iter().position(|v| !v.is_finite()) {
         return Err(PlanError::NotFinite { what, index: j });
+    }
+    for (joint, &value) in model.joints().iter().zip(q) {
+        if let Some((lower, upper)) = joint.limits.position
+            && !(lower..=upper).contains(&value)
+        {
+            return Err(PlanError::OutsideLimits {
+                what,
+                joint: joint.name.clone(),
+                value,
+                lower,
+                upper,
+            });
+        }
     }
     Ok(())
 }

@@ -33,6 +33,7 @@ pub fn plan_error_status(e: &PlanError) -> PlanStatus {
         PlanError::WrongLength { .. }
         | PlanError::NotPositive(_)
         | PlanError::NotFinite { .. }
+        | PlanError::OutsideLimits { .. }
         | PlanError::UnknownFrame(_)
         | PlanError::UnknownFrameName(_)
         | PlanError::AxesMismatch { .. }
