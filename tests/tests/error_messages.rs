@@ -142,28 +142,34 @@ fn an_unusable_root_path_is_named_once_with_what_to_check() {
 }
 
 #[test]
-fn benchmark_sizes_and_rates_out_of_range_are_refused_naming_the_argument() {
-    // Before: `--iterations 99999999999999` aborted on an 800 TB allocation, and
-    // `--rate 1e-300` waited forever for its first tick.
-    let mut pipeline = Pipeline::new("errors-bench");
-    let cases: [(&[&str], &str); 5] = [
+fn sizes_and_rates_out_of_range_are_refused_naming_the_argument() {
+    // Before: `edm bench kernel --iterations 99999999999999` aborted on an 800 TB
+    // allocation, and a rate of 1e-300 Hz (`edm bench latency`, `edm command`,
+    // `edm-disturbance`) waited forever for its first tick.
+    let mut pipeline = Pipeline::new("errors-sizes");
+    let cases: [(&str, &[&str], &str); 8] = [
         (
+            "edm",
             &["bench", "kernel", "--iterations", "99999999999999"],
             "--iterations",
         ),
         (
+            "edm",
             &["bench", "kernel", "--warmup", "99999999999999"],
             "--warmup",
         ),
         (
+            "edm",
             &["bench", "latency", "--transport", "uds", "--rate", "1e-300"],
-            "--rate",
+            "--rate 1e-300",
         ),
         (
+            "edm",
             &["bench", "latency", "--transport", "uds", "--rate", "0.5"],
-            "--rate",
+            "--rate 0.5",
         ),
         (
+            "edm",
             &[
                 "bench",
                 "latency",
@@ -174,15 +180,32 @@ fn benchmark_sizes_and_rates_out_of_range_are_refused_naming_the_argument() {
             ],
             "--samples",
         ),
+        (
+            "edm",
+            &[
+                "command",
+                "--model",
+                "table2_three_link",
+                "--rate",
+                "1e-300",
+            ],
+            "--rate 1e-300",
+        ),
+        (
+            "edm",
+            &["command", "--model", "table2_three_link", "--rate", "1e300"],
+            "--rate 1e300",
+        ),
+        ("edm-disturbance", &["--rate", "1e-300"], "--rate 1e-300"),
     ];
-    for (args, names) in cases {
-        let message = error_of(&mut pipeline, "edm", args);
-        check("edm", args, &message, names);
+    for (bin, args, names) in cases {
+        let message = error_of(&mut pipeline, bin, args);
+        check(bin, args, &message, names);
         assert!(
             message.contains("must be in")
                 || message.contains("give 0")
                 || message.contains("at most"),
-            "edm {args:?}: the message does not give the allowed range:\n{message}"
+            "{bin} {args:?}: the message does not give the allowed range:\n{message}"
         );
     }
     assert!(

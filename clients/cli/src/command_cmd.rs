@@ -40,7 +40,7 @@ pub(crate) struct CommandArgs {
     /// A built-in motion instead of a file.
     #[arg(long, value_enum)]
     demo: Option<Demo>,
-    /// Commands per second.
+    /// Commands per second, 0.001 to 20000.
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
     /// Stop after this many seconds (default: the trajectory's end, or forever for demos).
@@ -237,11 +237,17 @@ fn parse_with_rates(text: &str, names: &[&str]) -> anyhow::Result<LinearTable> {
     Ok(LinearTable { times, rows })
 }
 
+/// The slowest `--rate` (Hz): one command every 1000 s (slower, a period beyond the timer's
+/// range would never send the second command).
+const MIN_RATE_HZ: f64 = 0.001;
+/// The fastest `--rate` (Hz).
+const MAX_RATE_HZ: f64 = 20_000.0;
+
 pub(crate) fn run(args: CommandArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
-        args.rate.is_finite() && args.rate > 0.0 && args.rate <= 20_000.0,
-        "--rate {}: must be in (0, 20000] Hz",
-        args.rate
+        (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&args.rate),
+        "--rate {}: must be in [{MIN_RATE_HZ}, {MAX_RATE_HZ}] Hz",
+        edm_numeric::display::readable(args.rate)
     );
     let settings = args.pipeline.settings()?;
     let result = stream(&args, &settings);

@@ -12,6 +12,7 @@ use edm_map::{
 use edm_map_render::TerminalProgress;
 use edm_map_render::render::{AxisUnit, MapPicture, Marker, PathOverlay, color_scale};
 use edm_map_render::render3d::{Marker3, PathOverlay3, SurfacePicture};
+use edm_numeric::display::readable;
 use serde_json::json;
 
 use crate::values::parse_joint_vector;
@@ -85,7 +86,10 @@ fn check_map_args(args: &MapArgs, axes: usize) -> anyhow::Result<()> {
     if let Some(deg) = args.range
         && !(deg.is_finite() && deg != 0.0 && deg.abs() <= 1e6)
     {
-        bail!("--range {deg}: give a non-zero half range of at most 1e6 degrees");
+        bail!(
+            "--range {}: give a non-zero half range of at most 1e6 degrees",
+            readable(deg)
+        );
     }
     if !(args.separation.is_finite() && args.separation > 1e-4 && args.separation <= 1.0) {
         bail!(

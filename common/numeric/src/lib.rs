@@ -5,10 +5,12 @@
 //! - [`profile`]: rest-to-rest time scalings (half-sine, constant acceleration, minimum jerk)
 //!   and straight segments through waypoints timed by them ([`ProfiledPath`]);
 //! - [`spline`]: the clamped cubic spline through joint samples ([`SplineTrajectory`]);
-//! - [`ode`]: a Dormand–Prince 5(4) integrator with error control ([`ode::Dopri5`]).
+//! - [`ode`]: a Dormand–Prince 5(4) integrator with error control ([`ode::Dopri5`]);
+//! - [`display`]: numbers in error messages ([`display::readable`]).
 //!
 //! Units: times in s, joint values in rad (m for prismatic joints), rates per s.
 
+pub mod display;
 pub mod ode;
 pub mod profile;
 pub mod spline;

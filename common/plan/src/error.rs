@@ -116,7 +116,7 @@ pub enum PlanError {
     #[error(
         "{what}: joint '{joint}' at {} is outside its position limits [{lower}, {upper}] \
          (rad or m)",
-        readable(*.value)
+        edm_numeric::display::readable(*.value)
     )]
     OutsideLimits {
         what: &'static str,
@@ -163,15 +163,5 @@ impl PlanError {
             PlanError::ZeroDisturbanceNotFound { attempts, .. } => Some(attempts),
             _ => None,
         }
-    }
-}
-
-/// `v` in plain decimals when it has few digits, else in scientific notation (a value of
-/// 1e300 given by a user would otherwise print 301 digits).
-fn readable(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
     }
 }

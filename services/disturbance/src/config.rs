@@ -22,6 +22,14 @@ const BUILTIN_WHEELS: &[(&str, &str)] = &[
 ];
 
 /// When the loop computes.
+/// The slowest loop or health rate (Hz): one cycle every 1000 s. Slower, the period would
+/// leave the timer's range and the loop would never run.
+pub const MIN_RATE_HZ: f64 = 0.001;
+/// The fastest loop rate (Hz).
+pub const MAX_LOOP_RATE_HZ: f64 = 20_000.0;
+/// The fastest health rate (Hz).
+pub const MAX_HEALTH_RATE_HZ: f64 = 1000.0;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LoopMode {
@@ -257,7 +265,7 @@ impl ServiceConfig {
         let invalid = |key: &'static str, value: f64, rule: &'static str| ConfigError::Invalid {
             file: file.to_owned(),
             key,
-            value: value.to_string(),
+            value: edm_numeric::display::readable(value),
             rule,
         };
         let positive_ms = |key: &'static str, ms: f64| {
@@ -272,18 +280,18 @@ impl ServiceConfig {
             }
         };
         let l = &raw.loop_;
-        if !(l.rate_hz.is_finite() && l.rate_hz > 0.0 && l.rate_hz <= 20_000.0) {
+        if !(MIN_RATE_HZ..=MAX_LOOP_RATE_HZ).contains(&l.rate_hz) {
             return Err(invalid(
                 "loop.rate_hz",
                 l.rate_hz,
-                "must be in (0, 20000] Hz",
+                "must be in [0.001, 20000] Hz",
             ));
         }
-        if !(l.health_rate_hz.is_finite() && l.health_rate_hz > 0.0 && l.health_rate_hz <= 1000.0) {
+        if !(MIN_RATE_HZ..=MAX_HEALTH_RATE_HZ).contains(&l.health_rate_hz) {
             return Err(invalid(
                 "loop.health_rate_hz",
                 l.health_rate_hz,
-                "must be in (0, 1000] Hz",
+                "must be in [0.001, 1000] Hz",
             ));
         }
         let loop_settings = LoopSettings {

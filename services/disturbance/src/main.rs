@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use edm_disturbance::config::{MAX_LOOP_RATE_HZ, MIN_RATE_HZ};
 use edm_disturbance::{RunOptions, ServiceConfig, run};
 
 /// The disturbance service: reads joint commands (q, q̇, q̈) from iceoryx2 shared memory,
@@ -82,8 +83,9 @@ fn override_config(config: &mut ServiceConfig, args: &Args) -> anyhow::Result<()
     let l = &mut config.loop_settings;
     if let Some(rate) = args.rate {
         anyhow::ensure!(
-            rate.is_finite() && rate > 0.0 && rate <= 20_000.0,
-            "--rate {rate}: must be in (0, 20000] Hz"
+            (MIN_RATE_HZ..=MAX_LOOP_RATE_HZ).contains(&rate),
+            "--rate {}: must be in [{MIN_RATE_HZ}, {MAX_LOOP_RATE_HZ}] Hz",
+            edm_numeric::display::readable(rate)
         );
         l.period_ns = (1e9 / rate).round() as u64;
     }

@@ -25,6 +25,7 @@ use clap::{Args, ValueEnum};
 use edm_bus::Bus;
 use edm_ipc::{IpcNode, IpcSettings, shutdown_requested};
 use edm_msgs::JointCommand;
+use edm_numeric::display::readable;
 use edm_os::{PeriodicTimer, TimerError, now_ns};
 use hdrhistogram::Histogram;
 
@@ -148,7 +149,7 @@ pub(crate) fn run(args: LatencyArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.rate == 0.0 || (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&args.rate),
         "--rate {}: give 0 (back to back) or {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz",
-        args.rate
+        readable(args.rate)
     );
     anyhow::ensure!(
         (1..=100_000_000).contains(&args.samples),

@@ -3,6 +3,7 @@
 //! profiles ([`edm_numeric::profile`]). Times are simulation time (s); before the first and after the last time the
 //! end configuration is held.
 
+use edm_numeric::display::readable;
 use edm_numeric::{CurveError, ProfiledPath, Side, SplineTrajectory};
 
 pub mod csv;
@@ -37,9 +38,11 @@ pub enum TrajectoryError {
         limit: f64,
     },
     #[error(
-        "trajectory CSV line {line}: time {time} s is only {:e} s after the previous row \
-         ({previous} s); rows must be at least {min:e} s apart",
-        time - previous
+        "trajectory CSV line {line}: time {} s is only {:e} s after the previous row \
+         ({} s); rows must be at least {min:e} s apart",
+        readable(*.time),
+        time - previous,
+        readable(*.previous)
     )]
     StepTooSmall {
         line: usize,
@@ -48,8 +51,10 @@ pub enum TrajectoryError {
         min: f64,
     },
     #[error(
-        "trajectory CSV line {line}: time {time} s does not increase (previous row: {previous} s); \
-         times must be strictly increasing"
+        "trajectory CSV line {line}: time {} s does not increase (previous row: {} s); \
+         times must be strictly increasing",
+        readable(*.time),
+        readable(*.previous)
     )]
     NonMonotonic {
         line: usize,
