@@ -19,7 +19,7 @@ mod tests {
     fn short_values_stay_plain_and_extreme_ones_turn_scientific() {
         assert_eq!(readable(0.0), "0");
         assert_eq!(readable(-4.0), "-4");
-        assert_eq!(readable(3.14159), "3.14159");
+        assert_eq!(readable(2.71), "2.71");
         assert_eq!(readable(0.001), "0.001");
         assert_eq!(readable(999_999.5), "999999.5");
         assert_eq!(readable(1e6), "1e6");
