@@ -22,7 +22,7 @@ extern "C" {
 #define EDM_MAX_WHEELS 8 /* wheel capacity of every message */
 #define EDM_NAME_BYTES 64 /* bytes of a fixed-size name (UTF-8, zero padded) */
 #define EDM_PLAN_WAYPOINTS 64 /* waypoints a PlanResponse carries */
-#define EDM_PLAN_NOTE_BYTES 256 /* bytes of a PlanResponse note (UTF-8, zero padded) */
+#define EDM_PLAN_NOTE_BYTES 1024 /* bytes of a PlanResponse note (UTF-8, zero padded) */
 #define EDM_REJECTION_REASONS 8 /* CommandRejection codes in use (Health.rejected_by_reason has room for 8) */
 
 /* iceoryx2 settings (docs/INTERFACE.md section 1). */
@@ -592,8 +592,8 @@ EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, goal_ee_n_m) == 552 && sizeof(((e
 EDM_STATIC_ASSERT(offsetof(edm_plan_request_t, ee_frame) == 576 && sizeof(((edm_plan_request_t *)0)->ee_frame) == 64, "PlanRequest.ee_frame");
 
 /* PlanResponse: The answer to a PlanRequest: status, metrics and the decimated trajectory. */
-#define EDM_PLAN_RESPONSE_TYPE_NAME "edm::PlanResponse::v2"
-#define EDM_PLAN_RESPONSE_SIZE 17560
+#define EDM_PLAN_RESPONSE_TYPE_NAME "edm::PlanResponse::v3"
+#define EDM_PLAN_RESPONSE_SIZE 18328
 #define EDM_PLAN_RESPONSE_ALIGN 8
 typedef struct edm_plan_response {
     uint64_t request_id; /* the request's id */
@@ -623,9 +623,9 @@ typedef struct edm_plan_response {
     double goal_ee_n_m[3]; /* the end-effector goal: the given one, or the joint goal's end-effector position with the spacecraft held at the start [m] (inertial axes) */
     double waypoint_t_s[64]; /* times of the decimated trajectory (evenly spaced, both ends included) [s] */
     double waypoints[64][32]; /* waypoints[k][joint]: configurations of the decimated trajectory; first dof entries valid [rad | m] */
-    uint8_t note[256]; /* why it failed, or a short summary */
+    uint8_t note[1024]; /* why it failed, or a short summary */
 } edm_plan_response_t;
-EDM_STATIC_ASSERT(sizeof(edm_plan_response_t) == 17560, "PlanResponse size");
+EDM_STATIC_ASSERT(sizeof(edm_plan_response_t) == 18328, "PlanResponse size");
 EDM_STATIC_ASSERT(EDM_ALIGNOF(edm_plan_response_t) == 8, "PlanResponse alignment");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, request_id) == 0 && sizeof(((edm_plan_response_t *)0)->request_id) == 8, "PlanResponse.request_id");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, stream_first_sequence) == 8 && sizeof(((edm_plan_response_t *)0)->stream_first_sequence) == 8, "PlanResponse.stream_first_sequence");
@@ -654,7 +654,7 @@ EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, final_q) == 128 && sizeof(((edm_
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, goal_ee_n_m) == 384 && sizeof(((edm_plan_response_t *)0)->goal_ee_n_m) == 24, "PlanResponse.goal_ee_n_m");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoint_t_s) == 408 && sizeof(((edm_plan_response_t *)0)->waypoint_t_s) == 512, "PlanResponse.waypoint_t_s");
 EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, waypoints) == 920 && sizeof(((edm_plan_response_t *)0)->waypoints) == 16384, "PlanResponse.waypoints");
-EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, note) == 17304 && sizeof(((edm_plan_response_t *)0)->note) == 256, "PlanResponse.note");
+EDM_STATIC_ASSERT(offsetof(edm_plan_response_t, note) == 17304 && sizeof(((edm_plan_response_t *)0)->note) == 1024, "PlanResponse.note");
 
 #ifdef __cplusplus
 }

@@ -111,8 +111,16 @@ struct Io<'n> {
 }
 
 fn start_planner<'n>(p: &mut Pipeline, node: &'n edm_ipc::IpcNode) -> (usize, Io<'n>) {
+    start_planner_for(p, node, MODEL)
+}
+
+fn start_planner_for<'n>(
+    p: &mut Pipeline,
+    node: &'n edm_ipc::IpcNode,
+    model: &str,
+) -> (usize, Io<'n>) {
     let prefix = p.prefix.clone();
-    let planner = p.spawn("edm-planner", &["--model", MODEL, "--prefix", &prefix]);
+    let planner = p.spawn("edm-planner", &["--model", model, "--prefix", &prefix]);
     let bus = Bus::new(node, &p.prefix).unwrap();
     let io = Io {
         client: bus.plan_client().unwrap(),
@@ -441,6 +449,44 @@ fn fly_streams_a_zero_disturbance_path_that_turns_the_free_floating_spacecraft_1
         phi.abs()
     );
     assert!(zero * 100.0 <= straight, "{zero} vs {straight}");
+}
+
+/// A refusal over IPC carries the whole reason `edm plan` gives locally: the response's note
+/// held 256 bytes and cut a 7-DOF refusal mid-sentence, before the direction the straight
+/// zero-disturbance motion lost.
+#[test]
+fn a_refusal_through_the_planner_gives_the_whole_reason_the_cli_gives() {
+    let mut p = Pipeline::new("planwhy");
+    let node = p.node("test");
+    let (_planner, _io) = start_planner_for(&mut p, &node, "arm7_large_spacecraft");
+    let args = [
+        "--model",
+        "arm7_large_spacecraft",
+        "--method",
+        "zero-disturbance",
+        "--from=0.0,0.6,0.0,-1.0,0.0,0.9,0.0",
+        "--to-ee=1.2,0.3,0.0",
+        "--base",
+        "held",
+        "--duration",
+        "2",
+    ];
+    let (local_code, _, local) = edm_plan(&p, &args);
+    let (remote_code, _, remote) = edm_plan(&p, &[&args[..], &["--via-planner"]].concat());
+    assert_eq!(local_code, Some(1), "{local}");
+    assert_eq!(remote_code, Some(1), "{remote}");
+    let reason = local
+        .trim_end()
+        .strip_prefix("edm: error: ")
+        .unwrap_or_else(|| panic!("{local}"));
+    assert!(
+        reason.contains("can no longer move it along (") && reason.ends_with("m/rad)"),
+        "{reason}"
+    );
+    assert!(
+        remote.contains(&format!("edm-planner: {reason} (not_found)")),
+        "the planner's reason differs from the CLI's:\n{remote}\nvs\n{reason}"
+    );
 }
 
 #[test]

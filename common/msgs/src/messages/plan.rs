@@ -9,8 +9,10 @@ use crate::codes::PlanStatus;
 /// many samples, evenly spaced in time, both ends included.
 pub const PLAN_WAYPOINTS: usize = 64;
 
-/// Bytes of the human-readable note of a [`PlanResponse`] (UTF-8, zero padded).
-pub const PLAN_NOTE_BYTES: usize = 256;
+/// Bytes of the human-readable note of a [`PlanResponse`] (UTF-8, zero padded): room for a
+/// refusal's whole reason (a 7-DOF refusal with where the straight motion stops runs to
+/// ≈ 330 bytes; 256 cut it mid-sentence).
+pub const PLAN_NOTE_BYTES: usize = 1024;
 
 /// Bytes of the end-effector frame name of a [`PlanRequest`] (UTF-8, zero padded).
 pub const PLAN_FRAME_BYTES: usize = 64;
@@ -107,7 +109,7 @@ impl PlanRequest {
 /// The answer to a [`PlanRequest`].
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("edm::PlanResponse::v2")]
+#[type_name("edm::PlanResponse::v3")]
 pub struct PlanResponse {
     /// The request's id.
     pub request_id: u64,
@@ -246,7 +248,7 @@ mod tests {
         assert_eq!(align_of::<PlanResponse>(), 8);
         // SAFETY: type_name only returns the literal from the derive.
         let names = unsafe { [PlanRequest::type_name(), PlanResponse::type_name()] };
-        assert_eq!(names, ["edm::PlanRequest::v2", "edm::PlanResponse::v2"]);
+        assert_eq!(names, ["edm::PlanRequest::v2", "edm::PlanResponse::v3"]);
     }
 
     #[test]
