@@ -263,8 +263,9 @@ mod tests {
         assert_eq!(PlanBase::from_code(2), None);
         assert_eq!(PlanGoal::from_code(9), None);
         let mut r = PlanResponse::ZERO;
-        r.set_note(&"ü".repeat(200));
-        assert_eq!(r.note(), "ü".repeat(128));
+        // Two bytes per character: truncated at a character boundary, to the note's size.
+        r.set_note(&"ü".repeat(PLAN_NOTE_BYTES));
+        assert_eq!(r.note(), "ü".repeat(PLAN_NOTE_BYTES / 2));
         r.status = 77;
         assert_eq!(r.status(), None);
         let mut q = PlanRequest::ZERO;
