@@ -13,23 +13,24 @@ fn plan(method: &str, duration: &str) -> std::process::Output {
 }
 
 fn plan_with(method: &str, profile: &str, duration: &str, extra: &[&str]) -> std::process::Output {
+    let args = [
+        "--from=-2.618,0.349",
+        "--to=-1.047,2.094",
+        "--profile",
+        profile,
+        "--duration",
+        duration,
+        "--format",
+        "json",
+    ];
+    table1_plan(method, &[&args[..], extra].concat())
+}
+
+/// `edm plan --model table1_two_link --method <method> <args>`.
+fn table1_plan(method: &str, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_edm"))
-        .args([
-            "plan",
-            "--model",
-            "table1_two_link",
-            "--method",
-            method,
-            "--from=-2.618,0.349",
-            "--to=-1.047,2.094",
-            "--profile",
-            profile,
-            "--duration",
-            duration,
-            "--format",
-            "json",
-        ])
-        .args(extra)
+        .args(["plan", "--model", "table1_two_link", "--method", method])
+        .args(args)
         .output()
         .unwrap()
 }
@@ -146,19 +147,7 @@ fn a_start_or_goal_outside_the_joint_limits_is_refused_naming_the_joint() {
     ];
     for method in ["straight", "hot-spot"] {
         for (from, to, what, joint) in cases {
-            let out = Command::new(env!("CARGO_BIN_EXE_edm"))
-                .args([
-                    "plan",
-                    "--model",
-                    "table1_two_link",
-                    "--method",
-                    method,
-                    from,
-                    to,
-                ])
-                .args(["--duration", "1"])
-                .output()
-                .unwrap();
+            let out = table1_plan(method, &[from, to, "--duration", "1"]);
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(1), "{method} {from} {to}: {err}");
             assert!(

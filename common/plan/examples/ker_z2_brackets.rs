@@ -234,19 +234,29 @@ fn main() {
     }
 }
 
+/// Uniformly random configurations inside `limits` (xorshift from `seed`: the same draws on
+/// every run).
+fn random_configurations(limits: &[(f64, f64)], seed: u64) -> impl FnMut() -> DVector<f64> + '_ {
+    let mut state = seed;
+    move || {
+        DVector::from_iterator(
+            limits.len(),
+            limits.iter().map(|&(lo, hi)| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+            }),
+        )
+    }
+}
+
 /// The two smallest singular values over `n` random configurations inside the limits.
 fn sample(frame: &mut KernelFrame, limits: &[(f64, f64)], n: usize) {
-    let mut state = 0x9E37_79B9_7F4A_7C15_u64;
-    let mut uniform = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut draw = random_configurations(limits, 0x9E37_79B9_7F4A_7C15);
     let mut rows: [Vec<f64>; 4] = Default::default();
     for _ in 0..n {
-        let q =
-            DVector::from_iterator(7, limits.iter().map(|&(lo, hi)| lo + (hi - lo) * uniform()));
+        let q = draw();
         let (second, third) = spectra(frame, &q);
         for (row, v) in rows
             .iter_mut()
@@ -355,15 +365,7 @@ fn features(q: &DVector<f64>) -> (Vec<f64>, Vec<[f64; 7]>) {
 /// (smallest generalised eigenvalue of `Σ Gᵀ K Kᵀ G` against `Σ Gᵀ G`), then checked on
 /// `n` fresh ones: along any zero-disturbance path, |dφ/dt| ≤ ‖Kᵀ∇φ‖ |q̇|.
 fn near_integral(frame: &mut KernelFrame, limits: &[(f64, f64)], n: usize) {
-    let mut state = 0x2545_F491_4F6C_DD1D_u64;
-    let mut uniform = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut draw =
-        || DVector::from_iterator(7, limits.iter().map(|&(lo, hi)| lo + (hi - lo) * uniform()));
+    let mut draw = random_configurations(limits, 0x2545_F491_4F6C_DD1D);
     let nf = features(&DVector::zeros(7)).0.len();
     let mut p = DMatrix::<f64>::zeros(nf, nf);
     let mut m = DMatrix::<f64>::zeros(nf, nf);
