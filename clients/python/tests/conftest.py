@@ -1,6 +1,6 @@
 """Fixtures: the real binaries, one isolated iceoryx2 domain per test, and a leak check.
 
-`EDM_BIN_DIR` names the directory of `edm-disturbance`, `edm-sim` and `edm` (default
+`EDM_BIN_DIR` names the directory of `edm-disturbance`, `edm-sim`, `edm-planner` and `edm` (default
 `<repo>/target/debug`); a missing binary fails the test with the build command.
 """
 
@@ -21,7 +21,7 @@ import pytest
 from edm_client import Domain, Pipeline
 
 REPO = Path(__file__).resolve().parents[3]
-BINARIES = ("edm-disturbance", "edm-sim", "edm")
+BINARIES = ("edm-disturbance", "edm-sim", "edm-planner", "edm")
 _COUNTER = itertools.count()
 
 

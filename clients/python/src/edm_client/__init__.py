@@ -8,7 +8,7 @@ from . import _generated as interface
 from ._generated import *  # noqa: F401,F403  (the payload types and code tables)
 from ._ipc import Domain, monotonic_ns
 from .errors import ClosedError, ConnectError, EdmError, InvalidArgument, PublishError, QueryError, ReceiveError
-from .pipeline import SERVICE_OUTPUTS, Pipeline, decode_name, joint_names, model_name
+from .pipeline import SERVICE_OUTPUTS, Pipeline, decode_name, joint_names, model_name, plan_note
 
 __all__ = [
     "ClosedError",
@@ -26,4 +26,5 @@ __all__ = [
     "joint_names",
     "model_name",
     "monotonic_ns",
+    "plan_note",
 ]

@@ -219,13 +219,30 @@ class Pipeline:
         """Asks the disturbance service for its model: a `ModelInfoResponse` (use
         `joint_names(info)` and `model_name(info)` for the names)."""
         _check_timeout(timeout_s)
+        return self._rpc_client("model_info").call(gen.ModelInfoRequest(), timeout_s)
+
+    def plan(self, request, timeout_s: float = 60.0):
+        """Asks `edm-planner` to plan `request` (a `PlanRequest`): its `PlanResponse`, whose
+        `status` is a `PlanStatus` code and whose note (`plan_note(response)`) says why a plan
+        failed. Planning takes milliseconds to seconds (a refused 7-DOF search ≈ 10 s);
+        `QueryError` when no planner answers within `timeout_s`."""
+        _check_timeout(timeout_s)
+        if not isinstance(request, gen.PlanRequest):
+            raise InvalidArgument(f"plan: a PlanRequest is needed, got {type(request).__name__}")
+        return self._rpc_client("plan").call(request, timeout_s)
+
+    def servers(self, rpc: str) -> int:
+        """How many servers of `rpc` (`"model_info"`, `"plan"`) are up."""
+        return self._rpc_client(rpc).server_count()
+
+    def _rpc_client(self, rpc: str) -> RpcClient:
         self._live()
-        if "model_info" not in self._rpc:
-            request, response, qos, events = gen.RPCS["model_info"]
-            self._rpc["model_info"] = RpcClient(
-                self._node, self.service_name("model_info"), request, response, qos, events
-            )
-        return self._rpc["model_info"].call(gen.ModelInfoRequest(), timeout_s)
+        if rpc not in gen.RPCS:
+            raise InvalidArgument(f"{rpc!r}: not a request-response service ({', '.join(gen.RPCS)})")
+        if rpc not in self._rpc:
+            request, response, qos, events = gen.RPCS[rpc]
+            self._rpc[rpc] = RpcClient(self._node, self.service_name(rpc), request, response, qos, events)
+        return self._rpc[rpc]
 
     # -- lifetime ------------------------------------------------------------------------
 
@@ -259,6 +276,11 @@ def decode_name(raw) -> str:
     """A zero-padded UTF-8 name field as text."""
     data = bytes(raw)
     return data.split(b"\0", 1)[0].decode("utf-8", errors="replace")
+
+
+def plan_note(response) -> str:
+    """The note of a `PlanResponse`: why it failed, or a short summary."""
+    return decode_name(response.note)
 
 
 def model_name(info) -> str:
