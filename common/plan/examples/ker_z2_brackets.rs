@@ -14,7 +14,10 @@
 //! survey's three starts; `… -- sample N` the spread of the two smallest over N uniformly
 //! random configurations inside the joint limits; `… -- check` compares each bracket at start
 //! 0 with the net motion of a square loop of side ε (each leg integrated by RK4), which
-//! differs from `ε² [Xᵢ, Xⱼ]` by O(ε³): an independent check of the finite differences.
+//! differs from `ε² [Xᵢ, Xⱼ]` by O(ε³): an independent check of the finite differences;
+//! `… -- holonomy` the direction in which the strongest bracket moves the arm with the end
+//! effector back where it was (held spacecraft), joints 1–6 as a unit vector, to compare with
+//! the measured drift of end-effector loops (EXPERIMENTS §5b).
 //!
 //! Brackets by central differences of the frame (`h = 1e-4`, third order `h = 1e-3` on top);
 //! a diagnostic, not a planner stage.
@@ -201,6 +204,7 @@ fn main() {
     match args.first().map(String::as_str) {
         Some("sample") => sample(&mut frame, &limits, args[1].parse().expect("N")),
         Some("check") => check(&mut frame),
+        Some("holonomy") => holonomy_direction(&mut frame),
         Some("integral") => {
             // `integral N [R]`: over the joint box, or the box ±R rad around start 0.
             let n = args[1].parse().expect("N");
@@ -424,4 +428,59 @@ fn near_integral(frame: &mut KernelFrame, limits: &[(f64, f64)], n: usize) {
             grads[n - 1]
         );
     }
+}
+
+/// The strongest first bracket at start 0, made a motion of the fibre: minus the horizontal
+/// motion (in `Ker(Z2)`) with the same end-effector velocity, `b − X (J X)⁺ J b`, with `J`
+/// the held end-effector Jacobian by central differences. Printed for joints 1–6, unit length.
+fn holonomy_direction(frame: &mut KernelFrame) {
+    use edm_plan::SpacecraftPose;
+    use edm_plan::ee::{BaseMode, EeKinematics, EeTask};
+    let q0 = DVector::from_row_slice(&STARTS[0]);
+    frame.choose_partition(&q0);
+    let model = frame.model.clone();
+    let task = EeTask {
+        frame: model.end_effector(),
+        pose: SpacecraftPose::default(),
+        dims: 3,
+        mode: BaseMode::Held,
+    };
+    let mut kin = EeKinematics::new(&model, task, q0.as_slice()).expect("start inside the model");
+    let mut ee = |q: &DVector<f64>| {
+        let p = kin.position_n(q.as_slice()).expect("q inside the model");
+        DVector::from_column_slice(p.as_slice())
+    };
+    let jac = DMatrix::from_columns(
+        &(0..7)
+            .map(|j| {
+                let mut e = DVector::zeros(7);
+                e[j] = 1.0;
+                derivative(&mut ee, &q0, &e, H2)
+            })
+            .collect::<Vec<_>>(),
+    );
+    let x = DMatrix::from_columns(&(0..4).map(|i| frame.field(i, &q0)).collect::<Vec<_>>());
+    let (mut best, mut best_norm) = (DVector::zeros(7), 0.0);
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let b = frame.bracket(i, j, &q0);
+            if b.norm() > best_norm {
+                best_norm = b.norm();
+                best = b;
+            }
+        }
+    }
+    let jx = &jac * &x;
+    let lift = &x * jx.pseudo_inverse(1e-12).expect("finite") * (&jac * &best);
+    let fibre = &best - lift;
+    let six = fibre.rows(0, 6).into_owned();
+    let unit = &six / six.norm();
+    println!(
+        "strongest bracket |b| {best_norm:.3e}; as a fibre motion (|J m| {:.1e}), joints 1–6: {}",
+        (&jac * &fibre).norm(),
+        unit.iter()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
 }
