@@ -67,6 +67,11 @@ fn a_timer_closed_behind_the_loop_is_replaced_and_the_loop_goes_on() {
         // fault) and, in the same stop, its number becomes the service's /dev/null stdin, so
         // no other thread (the janitor lists directories every 250 ms) can be handed that
         // number and then have it read, detached or closed as the old timer.
+        //
+        // In C: gdb parses an expression in the language of the frame it stopped in, and when
+        // that is a Rust frame (the loop inside iceoryx2's `send_sample`, say), the C cast is
+        // a syntax error — which made this test fail now and then.
+        .args(["-ex", "set language c"])
         .args(["-ex", &format!("call (int)dup2(0, {})", fds[0])])
         .output()
         .unwrap_or_else(|e| panic!("this test needs gdb (apt install gdb): {e}"));
