@@ -17,7 +17,11 @@
 //! differs from `ε² [Xᵢ, Xⱼ]` by O(ε³): an independent check of the finite differences;
 //! `… -- holonomy` the direction in which the strongest bracket moves the arm with the end
 //! effector back where it was (held spacecraft), joints 1–6 as a unit vector, to compare with
-//! the measured drift of end-effector loops (EXPERIMENTS §5b).
+//! the measured drift of end-effector loops (EXPERIMENTS §5b); `… -- integral N [R]` fits
+//! the function of the joint angles (112 trigonometric features of degree 2) closest to
+//! constant along `Ker(Z2)` on N random configurations — of the whole joint box, or of the
+//! box ±R rad around start 0 — and checks it on N fresh ones (an invariant would forbid the
+//! weak directions; it is found only locally).
 //!
 //! Brackets by central differences of the frame (`h = 1e-4`, third order `h = 1e-3` on top);
 //! a diagnostic, not a planner stage.
