@@ -14,13 +14,8 @@ model="${2:-table2_three_link}"
 pin="${3:-0,1}"
 rates="${4:-100000 20000 10000 5000 2000 1000}"
 service_cpu="${pin#*,}"
-if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
-  cargo build --quiet --bin edm-disturbance --bin edm
-  bin=target/debug
-else
-  cargo build --release --quiet --bin edm-disturbance --bin edm
-  bin=target/release
-fi
+. tools/lib/bench-binaries.sh
+bench_binaries edm-disturbance edm
 out=$(mktemp -d)
 export EDM_IPC_PREFIX="edmrates$$_"
 export EDM_IPC_ROOT="$out/ipc/"

@@ -14,13 +14,8 @@ model="${2:-arm7_large_spacecraft}"
 pin="${3:-0,1}"
 pin_args=()
 if [ "$pin" != none ]; then pin_args=(--pin "$pin"); fi
-if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
-  cargo build --quiet --bin edm-disturbance --bin edm
-  bin=target/debug
-else
-  cargo build --release --quiet --bin edm-disturbance --bin edm
-  bin=target/release
-fi
+. tools/lib/bench-binaries.sh
+bench_binaries edm-disturbance edm
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export EDM_IPC_PREFIX="edmlat$$_"

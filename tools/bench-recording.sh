@@ -14,13 +14,8 @@ cd "$(dirname "$0")/.."
 duration="${1:-60}"
 rates="${2:-1000 10000}"
 model="${3:-arm7_large_spacecraft}"
-if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
-  cargo build --quiet --bin edm-disturbance --bin edm --bin edm-record
-  bin=target/debug
-else
-  cargo build --release --quiet --bin edm-disturbance --bin edm --bin edm-record
-  bin=target/release
-fi
+. tools/lib/bench-binaries.sh
+bench_binaries edm-disturbance edm edm-record
 pin_svc=() pin_other=()
 if [ -n "${EDM_BENCH_PIN:-}" ]; then
   pin_svc=(taskset -c "${EDM_BENCH_PIN%%:*}")

@@ -15,13 +15,8 @@ model="${2:-arm7_large_spacecraft}"
 waits="${3:-waitset timerfd hybrid}"
 rt="${4:-0}"
 rates="${5:-1000 10000}"
-if [ "${EDM_BENCH_DEBUG:-0}" = 1 ]; then
-  cargo build --quiet --bin edm-disturbance --bin edm
-  bin=target/debug
-else
-  cargo build --release --quiet --bin edm-disturbance --bin edm
-  bin=target/release
-fi
+. tools/lib/bench-binaries.sh
+bench_binaries edm-disturbance edm
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export EDM_IPC_PREFIX="edmbench$$_"
