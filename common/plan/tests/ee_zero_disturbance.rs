@@ -295,6 +295,24 @@ fn impossible_requests_are_typed_errors() {
     }
 }
 
+/// The 7-DOF arm of the survey (`ee_survey7`) and its first regular start.
+fn arm7() -> edm_model::Model {
+    edm_model::builtin::resolve("arm7_large_spacecraft")
+        .unwrap()
+        .model
+}
+const ARM7_START: [f64; 7] = [0.0, 0.6, 0.0, -1.0, 0.0, 0.9, 0.0];
+
+/// A 3-D end-effector task of `m`'s end effector, spacecraft at the default pose.
+fn task_3d(m: &edm_model::Model, mode: BaseMode) -> EeTask {
+    EeTask {
+        frame: m.end_effector(),
+        pose: SpacecraftPose::default(),
+        dims: 3,
+        mode,
+    }
+}
+
 /// The 7-DOF arm (Ker(Z2) of dimension 4, a 3-D goal): the kernel flow along the straight
 /// end-effector line is the first initial control and Newton only polishes it. Checked
 /// independently of the planner: the end point by forward kinematics (free floating: the
@@ -303,19 +321,12 @@ fn impossible_requests_are_typed_errors() {
 #[test]
 fn the_kernel_flow_solves_a_7_dof_goal_held_and_free_floating() {
     use edm_plan::steer::{AttemptOutcome, InitialGuess};
-    let m = edm_model::builtin::resolve("arm7_large_spacecraft")
-        .unwrap()
-        .model;
-    let q0 = [0.0, 0.6, 0.0, -1.0, 0.0, 0.9, 0.0];
+    let m = arm7();
+    let q0 = ARM7_START;
     let pose = SpacecraftPose::default();
     let names: Vec<String> = m.joint_names().map(str::to_owned).collect();
     for mode in [BaseMode::Held, BaseMode::FreeFloating] {
-        let task = EeTask {
-            frame: m.end_effector(),
-            pose,
-            dims: 3,
-            mode,
-        };
+        let task = task_3d(&m, mode);
         let goal = ee_n(&m, &q0, &pose) + Vector3::new(0.0, 0.0, 0.15);
         let (mut path, report) = ee_goal_path(&m, &q0, task, goal).unwrap();
         assert_eq!(report.segments, 1);
@@ -354,17 +365,10 @@ fn the_kernel_flow_solves_a_7_dof_goal_held_and_free_floating() {
 /// differences of forward kinematics.
 #[test]
 fn a_refused_7_dof_goal_names_where_and_why_the_straight_motion_stops() {
-    let m = edm_model::builtin::resolve("arm7_large_spacecraft")
-        .unwrap()
-        .model;
-    let q0 = [0.0, 0.6, 0.0, -1.0, 0.0, 0.9, 0.0];
+    let m = arm7();
+    let q0 = ARM7_START;
     let pose = SpacecraftPose::default();
-    let task = EeTask {
-        frame: m.end_effector(),
-        pose,
-        dims: 3,
-        mode: BaseMode::Held,
-    };
+    let task = task_3d(&m, BaseMode::Held);
     let goal = ee_n(&m, &q0, &pose) + Vector3::new(0.0, 0.3, 0.0);
     // Only the kernel flow and one short Newton attempt: the refusal is what is tested.
     let quick = EeSteerOptions {
