@@ -27,6 +27,8 @@ pub enum KernelError {
     NotArticulated,
     #[error("hybrid_solve asked for before hybrid_prepare on this workspace")]
     NotPrepared,
+    #[error("hybrid_load asked for before hybrid_motion on this workspace")]
+    NoHybridMotion,
     #[error("frame index {0} is out of range")]
     UnknownFrame(usize),
 }

@@ -4,8 +4,8 @@
 #![allow(clippy::unwrap_used)]
 
 use edm_dynamics::articulated::{
-    BaseLoad, accelerations, articulate, forward_dynamics, hybrid_prepare, hybrid_solve,
-    inverse_dynamics,
+    BaseLoad, accelerations, articulate, forward_dynamics, hybrid_load, hybrid_motion,
+    hybrid_prepare, hybrid_solve, inverse_dynamics,
 };
 use edm_dynamics::crba::mass_matrix;
 use edm_dynamics::rnea::bias_forces;
@@ -234,7 +234,25 @@ fn hybrid_solves_at_one_q_reuse_its_prepared_inertias() {
         inverse_dynamics(&model, &mut fresh, &q, &nu, &qdd, &l).unwrap();
         assert_eq!(ws.fd_nu_dot(), fresh.fd_nu_dot());
         assert_eq!(ws.fd_effort(), fresh.fd_effort());
+        // More loads at the same motion: each as if solved afresh.
+        for _ in 0..3 {
+            let mut other = load(&mut r, true);
+            other.removed_inertia_b = first.removed_inertia_b;
+            hybrid_load(&model, &mut ws, &other.wrench_b).unwrap();
+            inverse_dynamics(&model, &mut fresh, &q, &nu, &qdd, &other).unwrap();
+            assert_eq!(ws.fd_nu_dot(), fresh.fd_nu_dot());
+            assert_eq!(ws.fd_effort(), fresh.fd_effort());
+            assert_eq!(ws.fd_momentum(), fresh.fd_momentum());
+        }
     }
+    // A new q drops the motion: a load needs `hybrid_motion` again.
+    hybrid_prepare(&model, &mut ws, &q, &first.removed_inertia_b).unwrap();
+    assert_eq!(
+        hybrid_load(&model, &mut ws, &first.wrench_b),
+        Err(KernelError::NoHybridMotion)
+    );
+    hybrid_motion(&model, &mut ws, &vec![0.0; 6 + n], &vec![0.0; n]).unwrap();
+    hybrid_load(&model, &mut ws, &first.wrench_b).unwrap();
     // Articulating the workspace invalidates what was prepared.
     articulate(&model, &mut ws, &q, &vec![0.0; 6 + n], &Matrix3::zeros()).unwrap();
     assert_eq!(

@@ -220,6 +220,10 @@ pub(crate) struct Plant {
     /// The `q` that `hybrid_ws`'s composite inertias belong to, if valid.
     hybrid_of: Vec<f64>,
     hybrid_valid: bool,
+    /// The `(ν, q̈)` that `hybrid_ws`'s held-spacecraft forces belong to (at `hybrid_of`),
+    /// if valid.
+    motion_of: (Vec<f64>, Vec<f64>),
+    motion_valid: bool,
     last: LastEvaluation,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
@@ -253,6 +257,8 @@ impl Plant {
             aba_valid: false,
             hybrid_of: vec![0.0; n],
             hybrid_valid: false,
+            motion_of: (vec![0.0; 6 + n], vec![0.0; n]),
+            motion_valid: false,
             last: LastEvaluation::default(),
             q: vec![0.0; n],
             qd: vec![0.0; n],

@@ -36,7 +36,7 @@ use crate::control::arm::ComputedTorque;
 use crate::control::jets::{JetController, JetOutput};
 use crate::control::wheels::{ClipEpisode, SeverityChange, WheelController, WheelTelemetry};
 use crate::error::SimError;
-use crate::motion::ArmMotion;
+use crate::motion::{ArmMotion, MotionSource};
 use crate::plant::{HeldInputs, Layout, Plant};
 use crate::state::{Fuel, Metrics, SimState};
 use crate::trajectory::Trajectory;
@@ -120,7 +120,7 @@ impl Simulator {
             ],
             stage: vec![0.0; len],
             inputs: HeldInputs::zero(n, m),
-            motion: ArmMotion::Hold { q: vec![0.0; n] },
+            motion: ArmMotion::new(MotionSource::Hold { q: vec![0.0; n] }, n),
             wheels,
             jets,
             config: config.clone(),

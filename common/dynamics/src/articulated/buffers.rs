@@ -38,6 +38,8 @@ pub(crate) struct ArticulatedBuffers {
     pub(crate) hybrid_factor: Matrix6<f64>,
     /// `hybrid_prepare` ran and its results are current
     pub(crate) hybrid_prepared: bool,
+    /// `hybrid_motion` ran after the last `hybrid_prepare` and `pa` holds its forces
+    pub(crate) hybrid_moved: bool,
     /// Cholesky factor of the spacecraft's articulated inertia (reciprocal diagonal)
     pub(crate) base_factor: Matrix6<f64>,
     /// `articulate` ran and its results are current
@@ -79,6 +81,7 @@ impl ArticulatedBuffers {
             body: vec![zero_inertia; nb],
             hybrid_factor: Matrix6::identity(),
             hybrid_prepared: false,
+            hybrid_moved: false,
             base_factor: Matrix6::identity(),
             articulated: false,
             nu_dot: DVector::zeros(6 + n),

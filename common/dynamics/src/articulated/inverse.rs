@@ -4,7 +4,10 @@
 //! [`super::forward`]).
 //!
 //! Steps 2's inertias and 3's factor depend on `q` only ([`hybrid_prepare`]); the rest
-//! ([`hybrid_solve`]) is repeated for each `(ν, q̈, load)` at that `q`.
+//! ([`hybrid_solve`]) is repeated for each `(ν, q̈, load)` at that `q`. It splits again:
+//! steps 1–2's forces depend on `(ν, q̈)` only ([`hybrid_motion`]), the load enters only
+//! step 3 ([`hybrid_load`], one 6×6 solve and a product per joint), so a second load at the
+//! same state costs little.
 //!
 //! 1. Outward with the spacecraft held (`a'_0 = 0`): `v_i = v_λ + S_j q̇_j`,
 //!    `a'_i = a'_λ + v_λ × S_j q̇_j + S_j q̈_j`, `f_i = I_i a'_i + v_i ×* I_i v_i`.
@@ -59,6 +62,7 @@ pub fn hybrid_prepare(
     check_vector("removed inertia", removed_inertia_b.as_slice(), 9)?;
     ws.fd.articulated = false;
     ws.fd.hybrid_prepared = false;
+    ws.fd.hybrid_moved = false;
     forward_kinematics_dispatch(ws, q);
     prepare_dispatch(ws, removed_inertia_b)?;
     ws.fd.hybrid_prepared = true;
@@ -67,7 +71,8 @@ pub fn hybrid_prepare(
 
 /// The `(ν, q̈, load)` part of [`inverse_dynamics`], after [`hybrid_prepare`] on this
 /// workspace: `nu` as there, `qdd` the imposed joint accelerations, `wrench_b` the wrench on
-/// the spacecraft at its frame origin (body axes, N and N·m).
+/// the spacecraft at its frame origin (body axes, N and N·m). [`hybrid_motion`] then
+/// [`hybrid_load`].
 pub fn hybrid_solve(
     model: &Model,
     ws: &mut Workspace,
@@ -75,15 +80,50 @@ pub fn hybrid_solve(
     qdd: &[f64],
     wrench_b: &crate::spatial::Wrench,
 ) -> Result<(), KernelError> {
+    hybrid_motion(model, ws, nu, qdd)?;
+    hybrid_load(model, ws, wrench_b)
+}
+
+/// The `(ν, q̈)` part of [`hybrid_solve`], after [`hybrid_prepare`]: every body's velocity
+/// and acceleration with the spacecraft held, the forces they need summed inward, and the
+/// momentum and energy accessors. Load-independent: [`hybrid_load`] may follow it any number
+/// of times.
+pub fn hybrid_motion(
+    model: &Model,
+    ws: &mut Workspace,
+    nu: &[f64],
+    qdd: &[f64],
+) -> Result<(), KernelError> {
     ws.check_model(model)?;
     check_nu(nu, ws.n)?;
     check_vector("qdd", qdd, ws.n)?;
+    if !ws.fd.hybrid_prepared {
+        return Err(KernelError::NotPrepared);
+    }
+    ws.fd.hybrid_moved = false;
+    motion_dispatch(ws, nu, qdd);
+    ws.fd.hybrid_moved = true;
+    Ok(())
+}
+
+/// The load part of [`hybrid_solve`], after [`hybrid_motion`] on this workspace: the
+/// spacecraft's acceleration and the joint efforts under `wrench_b` (body axes, at the
+/// spacecraft frame origin, N and N·m).
+pub fn hybrid_load(
+    model: &Model,
+    ws: &mut Workspace,
+    wrench_b: &crate::spatial::Wrench,
+) -> Result<(), KernelError> {
+    ws.check_model(model)?;
     let w = wrench6(wrench_b);
     check_vector("base wrench", w.as_slice(), 6)?;
     if !ws.fd.hybrid_prepared {
         return Err(KernelError::NotPrepared);
     }
-    solve_dispatch(ws, nu, qdd, &w);
+    if !ws.fd.hybrid_moved {
+        return Err(KernelError::NoHybridMotion);
+    }
+    load_dispatch(ws, &w);
     Ok(())
 }
 
@@ -114,8 +154,10 @@ fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), Ke
     Ok(())
 }
 
+/// Steps 1–2 without the load: `pa[i]` the force body i's subtree needs with the
+/// spacecraft held (`pa[0]` the spacecraft's, load not included).
 #[multiversion(targets("x86_64+avx2+fma"))]
-fn solve_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64], wrench: &Vector6<f64>) {
+fn motion_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64]) {
     let n = ws.n;
     let fd = &mut ws.fd;
     let v0 = Vector6::from_column_slice(&nu[..6]);
@@ -123,7 +165,7 @@ fn solve_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64], wrench: &Vector6<
     let h0 = rigid_mul(&body0, &v0);
     fd.v[0] = v0;
     fd.a[0] = Vector6::zeros();
-    fd.pa[0] = cross_force(&v0, &h0) - wrench;
+    fd.pa[0] = cross_force(&v0, &h0);
     let mut momentum = h0;
     let mut twice_energy = v0.dot(&h0);
     for i in 1..=n {
@@ -139,6 +181,7 @@ fn solve_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64], wrench: &Vector6<
         fd.v[i] = v;
         fd.a[i] = a;
         fd.pa[i] = rigid_mul(body, &a) + cross_force(&v, &h);
+        fd.nu_dot[6 + j] = qdd[j];
         momentum += h;
         twice_energy += v.dot(&h);
     }
@@ -147,7 +190,17 @@ fn solve_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64], wrench: &Vector6<
         let f = fd.pa[i];
         fd.pa[p] += f;
     }
-    let a0 = cholesky6_solve(&fd.hybrid_factor, &(-fd.pa[0]));
+    fd.momentum = momentum;
+    fd.kinetic_energy = 0.5 * twice_energy;
+    fd.base_momentum = rigid_mul(&fd.composite[0], &v0);
+}
+
+/// Step 3: `a_0` from the factor, then the efforts. Reads `pa`, does not change it.
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn load_dispatch(ws: &mut Workspace, wrench: &Vector6<f64>) {
+    let n = ws.n;
+    let fd = &mut ws.fd;
+    let a0 = cholesky6_solve(&fd.hybrid_factor, &(wrench - fd.pa[0]));
     for r in 0..6 {
         fd.nu_dot[r] = a0[r];
     }
@@ -155,9 +208,5 @@ fn solve_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64], wrench: &Vector6<
         let j = i - 1;
         let f = fd.pa[i] + rigid_mul(&fd.composite[i], &a0);
         fd.effort[j] = fd.s[j].dot(&f);
-        fd.nu_dot[6 + j] = qdd[j];
     }
-    fd.momentum = momentum;
-    fd.kinetic_energy = 0.5 * twice_energy;
-    fd.base_momentum = rigid_mul(&fd.composite[0], &v0);
 }

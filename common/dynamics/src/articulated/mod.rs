@@ -24,7 +24,7 @@ use crate::spatial::Wrench;
 use crate::workspace::Workspace;
 
 pub use forward::{accelerations, articulate, forward_dynamics};
-pub use inverse::{hybrid_prepare, hybrid_solve, inverse_dynamics};
+pub use inverse::{hybrid_load, hybrid_motion, hybrid_prepare, hybrid_solve, inverse_dynamics};
 
 /// What acts on the spacecraft body besides the joints.
 #[derive(Debug, Clone, Copy, PartialEq)]

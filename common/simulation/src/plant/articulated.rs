@@ -10,9 +10,14 @@
 //!   second workspace so the articulated inertias stay cached; its `q` part (forward
 //!   kinematics, composite inertias, the 6×6 factor) is reused while `q` is bit-identical
 //!   (a prescribed step's two mid-point stages, its last stage and the end evaluation, the end
-//!   evaluation and the next step's first stage: two of five per step are computed).
+//!   evaluation and the next step's first stage: two of five per step are computed). Its
+//!   `(ν, q̈)` part (velocities, accelerations and forces with the spacecraft held) is reused
+//!   while `(q, ν, q̈)` are bit-identical (the end evaluation and the next step's first
+//!   stage, away from a waypoint), so that stage costs only the load's 6×6 solve.
 
-use edm_dynamics::articulated::{accelerations, articulate, hybrid_prepare, hybrid_solve};
+use edm_dynamics::articulated::{
+    accelerations, articulate, hybrid_load, hybrid_motion, hybrid_prepare,
+};
 use edm_dynamics::spatial::Wrench;
 use edm_model::Model;
 use nalgebra::{Vector3, Vector6};
@@ -55,6 +60,7 @@ impl Plant {
         let ws = if prescribed {
             if !(self.hybrid_valid && same(&self.hybrid_of, &self.q)) {
                 self.hybrid_valid = false;
+                self.motion_valid = false;
                 hybrid_prepare(
                     model,
                     &mut self.hybrid_ws,
@@ -65,7 +71,17 @@ impl Plant {
                 self.hybrid_valid = true;
             }
             let ws = &mut self.hybrid_ws;
-            hybrid_solve(model, ws, &self.nu, &self.qdd, &wrench_b)?;
+            if !(self.motion_valid
+                && same(&self.motion_of.0, &self.nu)
+                && same(&self.motion_of.1, &self.qdd))
+            {
+                self.motion_valid = false;
+                hybrid_motion(model, ws, &self.nu, &self.qdd)?;
+                self.motion_of.0.copy_from_slice(&self.nu);
+                self.motion_of.1.copy_from_slice(&self.qdd);
+                self.motion_valid = true;
+            }
+            hybrid_load(model, ws, &wrench_b)?;
             self.effort.copy_from_slice(ws.fd_effort());
             ws
         } else {
@@ -94,5 +110,116 @@ impl Plant {
             energy: ws.fd_kinetic_energy(),
         };
         Ok(Vector6::from_column_slice(&ws.fd_nu_dot()[..6]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::super::{ArmDrive, HeldInputs, Layout, Plant, Rotors};
+    use crate::config::Dynamics;
+    use crate::motion::{ArmMotion, MotionSource};
+    use edm_numeric::Side;
+    use nalgebra::Vector3;
+
+    /// A prescribed arm's state: attitude, a spacecraft twist, joints and rotor speeds.
+    fn setup() -> (edm_model::Model, Rotors, Vec<f64>, ArmMotion) {
+        let model = edm_model::builtin::resolve("arm7_large_spacecraft")
+            .unwrap()
+            .model;
+        let n = model.dof();
+        let rotors = Rotors::new(
+            vec![Vector3::x(), Vector3::y(), Vector3::z()],
+            vec![0.05, 0.06, 0.07],
+        );
+        let layout = Layout { n, m: 3 };
+        let mut x = vec![0.0; layout.len()];
+        x[Layout::QUAT] = 1.0;
+        let q: Vec<f64> = (0..n).map(|j| 0.3 * (j as f64 + 1.0).sin()).collect();
+        let qd: Vec<f64> = (0..n).map(|j| 0.2 * (j as f64 * 0.7).cos()).collect();
+        let qdd: Vec<f64> = (0..n).map(|j| -0.4 + 0.1 * j as f64).collect();
+        for (k, v) in [0.01, -0.02, 0.005, 0.002, -0.001, 0.003]
+            .iter()
+            .enumerate()
+        {
+            x[Layout::VEL + k] = *v;
+        }
+        x[Layout::Q..Layout::Q + n].copy_from_slice(&q);
+        x[layout.qd()..layout.qd() + n].copy_from_slice(&qd);
+        x[layout.speeds()..layout.speeds() + 3].copy_from_slice(&[10.0, -5.0, 2.0]);
+        let motion = ArmMotion::new(
+            MotionSource::Command {
+                t0: 0.0,
+                q,
+                qd,
+                qdd,
+            },
+            n,
+        );
+        (model, rotors, x, motion)
+    }
+
+    fn inputs(n: usize, s: f64) -> HeldInputs {
+        let mut i = HeldInputs::zero(n, 3);
+        i.wheel_torque.copy_from_slice(&[0.1 * s, -0.2 * s, 0.05]);
+        i.force_b = Vector3::new(1.0, s, -0.5);
+        i.moment_b = Vector3::new(-0.3 * s, 0.2, 0.1);
+        i
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The kept held-spacecraft forces (the end-of-step evaluation, then the next step's first
+    /// stage with new inputs) give exactly what a plant evaluating afresh gives, and are not
+    /// reused once the state moves.
+    #[test]
+    fn a_reused_prescribed_motion_gives_the_fresh_evaluation_bit_for_bit() {
+        let (model, rotors, mut x, motion) = setup();
+        let n = model.dof();
+        let mut kept = Plant::new(&model, rotors.clone(), Dynamics::Articulated);
+        let mut xdot = vec![0.0; x.len()];
+        let mut fresh_xdot = vec![0.0; x.len()];
+        let drive = ArmDrive::Prescribed(&motion);
+        for (state_change, s) in [(0.0, 1.0), (0.0, 2.0), (1e-3, 2.0), (1e-3, -1.0)] {
+            x[Layout::OMEGA] += state_change;
+            let held = inputs(n, s);
+            kept.derivative(&model, 0.0, Side::Left, &x, &held, drive, true, &mut xdot)
+                .unwrap();
+            let mut fresh = Plant::new(&model, rotors.clone(), Dynamics::Articulated);
+            fresh
+                .derivative(
+                    &model,
+                    0.0,
+                    Side::Left,
+                    &x,
+                    &held,
+                    drive,
+                    true,
+                    &mut fresh_xdot,
+                )
+                .unwrap();
+            assert_eq!(
+                bits(&xdot),
+                bits(&fresh_xdot),
+                "inputs {s}, moved {state_change}"
+            );
+            assert_eq!(bits(&kept.effort), bits(&fresh.effort));
+        }
+        // The inputs do change the answer (the reuse is not of the whole evaluation).
+        let mut other = vec![0.0; x.len()];
+        kept.derivative(
+            &model,
+            0.0,
+            Side::Left,
+            &x,
+            &inputs(n, 5.0),
+            drive,
+            true,
+            &mut other,
+        )
+        .unwrap();
+        assert_ne!(bits(&other), bits(&xdot));
     }
 }

@@ -7,7 +7,7 @@ use super::setup::positive;
 use super::{CONTINUITY_TOLERANCE, Simulator};
 use crate::config::ArmMode;
 use crate::error::SimError;
-use crate::motion::{ArmMotion, JointCommand};
+use crate::motion::{JointCommand, MotionSource};
 use crate::plant::Layout;
 use crate::trajectory::Trajectory;
 use edm_numeric::Side;
@@ -48,7 +48,7 @@ impl Simulator {
             &mut self.cmd_qd,
             &mut self.cmd_qdd,
         );
-        self.motion = ArmMotion::Trajectory(trajectory);
+        self.motion.set(MotionSource::Trajectory(trajectory));
         self.place_arm()
     }
 
@@ -66,15 +66,15 @@ impl Simulator {
             self.check_continuity(cmd.q, 1e-3)?;
         }
         let t0 = self.time();
-        match &mut self.motion {
-            ArmMotion::Command { t0: t, q, qd, qdd } => {
+        match self.motion.source_mut() {
+            MotionSource::Command { t0: t, q, qd, qdd } => {
                 *t = t0;
                 q.copy_from_slice(cmd.q);
                 qd.copy_from_slice(cmd.qd);
                 qdd.copy_from_slice(cmd.qdd);
             }
             other => {
-                *other = ArmMotion::Command {
+                *other = MotionSource::Command {
                     t0,
                     q: cmd.q.to_vec(),
                     qd: cmd.qd.to_vec(),
@@ -99,7 +99,7 @@ impl Simulator {
             let (n, qd0) = (self.model.dof(), self.plant.layout.qd());
             self.x[Layout::Q..Layout::Q + n].copy_from_slice(&self.cmd_q);
             self.x[qd0..qd0 + n].copy_from_slice(&self.cmd_qd);
-            if let ArmMotion::Hold { q } = &mut self.motion {
+            if let MotionSource::Hold { q } = self.motion.source_mut() {
                 q.copy_from_slice(&self.cmd_q);
             }
             return self.initialise();
