@@ -34,6 +34,10 @@ pub(crate) struct ArticulatedBuffers {
     pub(crate) composite: Vec<SpatialInertia>,
     /// body i's own inertia (hybrid dynamics)
     pub(crate) body: Vec<SpatialInertia>,
+    /// `Iᶜ_i S_j`: joint j's column of `B` with its subtree's composite inertia (hybrid)
+    pub(crate) coupling: Vec<Vector6<f64>>,
+    /// `S_jᵀ F_i`: joint j's effort with the spacecraft held (hybrid, per motion)
+    pub(crate) held_effort: Vec<f64>,
     /// Cholesky factor of `Iᶜ_0 − diag(0, J_removed)` (hybrid dynamics, reciprocal diagonal)
     pub(crate) hybrid_factor: Matrix6<f64>,
     /// `hybrid_prepare` ran and its results are current
@@ -79,6 +83,8 @@ impl ArticulatedBuffers {
             a: vec![Vector6::zeros(); nb],
             composite: vec![zero_inertia; nb],
             body: vec![zero_inertia; nb],
+            coupling: vec![Vector6::zeros(); n],
+            held_effort: vec![0.0; n],
             hybrid_factor: Matrix6::identity(),
             hybrid_prepared: false,
             hybrid_moved: false,

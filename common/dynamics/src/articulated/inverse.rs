@@ -142,6 +142,7 @@ fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), Ke
         let p = ws.parent[i];
         let c = fd.composite[i];
         rigid_add(&mut fd.composite[p], &c);
+        fd.coupling[i - 1] = rigid_mul(&c, &fd.s[i - 1]);
     }
     let mut a_base = rigid_matrix(&fd.composite[0]);
     for r in 0..3 {
@@ -188,6 +189,7 @@ fn motion_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64]) {
     for i in (1..=n).rev() {
         let p = ws.parent[i];
         let f = fd.pa[i];
+        fd.held_effort[i - 1] = fd.s[i - 1].dot(&f);
         fd.pa[p] += f;
     }
     fd.momentum = momentum;
@@ -195,7 +197,8 @@ fn motion_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64]) {
     fd.base_momentum = rigid_mul(&fd.composite[0], &v0);
 }
 
-/// Step 3: `a_0` from the factor, then the efforts. Reads `pa`, does not change it.
+/// Step 3: `a_0` from the factor, then the efforts `τ_j = S_jᵀ F_i + (Iᶜ_i S_j)ᵀ a_0`
+/// (`Iᶜ_i` symmetric). Reads the motion's results, does not change them.
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn load_dispatch(ws: &mut Workspace, wrench: &Vector6<f64>) {
     let n = ws.n;
@@ -204,9 +207,7 @@ fn load_dispatch(ws: &mut Workspace, wrench: &Vector6<f64>) {
     for r in 0..6 {
         fd.nu_dot[r] = a0[r];
     }
-    for i in 1..=n {
-        let j = i - 1;
-        let f = fd.pa[i] + rigid_mul(&fd.composite[i], &a0);
-        fd.effort[j] = fd.s[j].dot(&f);
+    for j in 0..n {
+        fd.effort[j] = fd.held_effort[j] + fd.coupling[j].dot(&a0);
     }
 }
