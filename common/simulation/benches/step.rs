@@ -11,53 +11,10 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
-use edm_numeric::{Profile, ProfiledPath};
-use edm_simulation::{ArmMode, ControlMode, Dynamics, SimConfig, Simulator};
 
-const MODEL: &str = "arm7_large_spacecraft";
-
-/// A path that keeps every joint moving for an hour: 2 s half-sine moves between waypoints.
-fn simulator(mode: ControlMode, arm: ArmMode) -> Simulator {
-    let model = edm_model::builtin::resolve(MODEL).unwrap().model;
-    let n = model.dof();
-    let waypoints: Vec<Vec<f64>> = (0..1801)
-        .map(|k| {
-            (0..n)
-                .map(|j| 0.6 * ((k as f64) * 0.7 + j as f64 * 1.3).sin())
-                .collect()
-        })
-        .collect();
-    let durations = vec![2.0; waypoints.len() - 1];
-    let path = ProfiledPath::through(0.0, waypoints, &durations, Profile::HalfSine).unwrap();
-    let mut c = SimConfig::default();
-    c.control.mode = mode;
-    c.arm.mode = arm;
-    // `EDM_SIM_DYNAMICS=mass_matrix` times the reference path instead (the same harness).
-    if std::env::var("EDM_SIM_DYNAMICS").as_deref() == Ok("mass_matrix") {
-        c.integrator.dynamics = Dynamics::MassMatrix;
-    }
-    Simulator::with_trajectory(model, &c, path.into()).unwrap()
-}
-
-const CASES: [(&str, ControlMode, ArmMode); 5] = [
-    ("free/prescribed", ControlMode::Free, ArmMode::Prescribed),
-    (
-        "wheels/prescribed",
-        ControlMode::Wheels,
-        ArmMode::Prescribed,
-    ),
-    ("jets/prescribed", ControlMode::Jets, ArmMode::Prescribed),
-    (
-        "wheels+jets/prescribed",
-        ControlMode::WheelsJets,
-        ArmMode::Prescribed,
-    ),
-    (
-        "wheels+jets/tracking",
-        ControlMode::WheelsJets,
-        ArmMode::Tracking,
-    ),
-];
+#[path = "shared/modes.rs"]
+mod modes;
+use modes::{CASES, MODEL, simulator};
 
 fn bench_step(c: &mut Criterion) {
     let mut group = c.benchmark_group(format!("step_1ms/{MODEL}"));

@@ -27,13 +27,15 @@ use multiversion::multiversion;
 use nalgebra::{Matrix3, Vector6};
 
 use super::spatial6::{
-    add_assign6, cholesky6, cholesky6_solve, cross_force, cross_motion, rigid_add, rigid_matrix,
-    rigid_mul, twist6,
+    add_assign6, axpy6, cholesky6, cholesky6_solve, cross_force, cross_motion, dot6, mul6,
+    rigid_add, rigid_matrix, rigid_mul, sub_outer6, twist6,
 };
 use super::{BaseLoad, check_nu, wrench6};
+use crate::arith::{Fma, Fused, Separate};
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_dispatch;
 use crate::workspace::Workspace;
+use multiversion::target::match_target;
 
 /// `ν̇` for joint positions `q`, velocities `nu = [v_b (m/s), ω_b (rad/s), q̇]`, joint efforts
 /// `tau` (N·m or N) and the spacecraft's `load`: solves
@@ -100,16 +102,28 @@ fn articulate_dispatch(
     nu: &[f64],
     removed: &Matrix3<f64>,
 ) -> Result<(), KernelError> {
+    match_target! {
+        "x86_64+fma" => articulate_passes::<Fused>(ws, nu, removed),
+        _ => articulate_passes::<Separate>(ws, nu, removed),
+    }
+}
+
+#[inline(always)]
+fn articulate_passes<F: Fma>(
+    ws: &mut Workspace,
+    nu: &[f64],
+    removed: &Matrix3<f64>,
+) -> Result<(), KernelError> {
     let n = ws.n;
     let fd = &mut ws.fd;
     let v0 = Vector6::from_column_slice(&nu[..6]);
     let body0 = ws.composite[0];
-    let h0 = rigid_mul(&body0, &v0);
+    let h0 = rigid_mul::<F>(&body0, &v0);
     fd.v[0] = v0;
-    fd.p[0] = cross_force(&v0, &h0);
+    fd.p[0] = cross_force::<F>(&v0, &h0);
     fd.a[0] = Vector6::zeros();
     let mut momentum = h0;
-    let mut twice_energy = v0.dot(&h0);
+    let mut twice_energy = dot6::<F>(&v0, &h0);
     let mut total = body0;
     let mut ia0 = rigid_matrix(&body0);
     for r in 0..3 {
@@ -126,44 +140,52 @@ fn articulate_dispatch(
         let vp = fd.v[p];
         let v = vp + vj;
         let body = &ws.composite[i];
-        let h = rigid_mul(body, &v);
+        let h = rigid_mul::<F>(body, &v);
         fd.s[j] = s;
         fd.v[i] = v;
-        fd.c[i] = cross_motion(&vp, &vj);
-        fd.p[i] = cross_force(&v, &h);
+        fd.c[i] = cross_motion::<F>(&vp, &vj);
+        fd.p[i] = cross_force::<F>(&v, &h);
         fd.ia[i] = rigid_matrix(body);
         momentum += h;
-        twice_energy += v.dot(&h);
+        twice_energy += dot6::<F>(&v, &h);
         rigid_add(&mut total, body);
     }
     fd.momentum = momentum;
     fd.kinetic_energy = 0.5 * twice_energy;
-    fd.base_momentum = rigid_mul(&total, &v0);
+    fd.base_momentum = rigid_mul::<F>(&total, &v0);
     fd.composite[0] = total;
     for i in (1..=n).rev() {
         let j = i - 1;
         let p = ws.parent[i];
         let s = fd.s[j];
         let mut ia = fd.ia[i];
-        let u = ia * s;
-        let d = s.dot(&u);
+        let u = mul6::<F>(&ia, &s);
+        let d = dot6::<F>(&s, &u);
         if !(d > 0.0 && d.is_finite()) {
             return Err(KernelError::ArticulatedInertiaNotPositiveDefinite { body: i });
         }
         let d_inv = 1.0 / d;
-        ia.ger(-d_inv, &u, &u, 1.0);
-        fd.iac[i] = ia * fd.c[i];
+        sub_outer6::<F>(&mut ia, d_inv, &u);
+        fd.iac[i] = mul6::<F>(&ia, &fd.c[i]);
         fd.u[j] = u;
         fd.d_inv[j] = d_inv;
         add_assign6(&mut fd.ia[p], &ia);
     }
-    fd.base_factor = cholesky6(&fd.ia[0])
+    fd.base_factor = cholesky6::<F>(&fd.ia[0])
         .ok_or(KernelError::ArticulatedInertiaNotPositiveDefinite { body: 0 })?;
     Ok(())
 }
 
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn accelerations_dispatch(ws: &mut Workspace, tau: &[f64], wrench: &Vector6<f64>) {
+    match_target! {
+        "x86_64+fma" => accelerations_passes::<Fused>(ws, tau, wrench),
+        _ => accelerations_passes::<Separate>(ws, tau, wrench),
+    }
+}
+
+#[inline(always)]
+fn accelerations_passes<F: Fma>(ws: &mut Workspace, tau: &[f64], wrench: &Vector6<f64>) {
     let n = ws.n;
     let fd = &mut ws.fd;
     fd.pa[..=n].copy_from_slice(&fd.p[..=n]);
@@ -172,12 +194,12 @@ fn accelerations_dispatch(ws: &mut Workspace, tau: &[f64], wrench: &Vector6<f64>
         let j = i - 1;
         let p = ws.parent[i];
         let pa = fd.pa[i];
-        let u = tau[j] - fd.s[j].dot(&pa);
+        let u = tau[j] - dot6::<F>(&fd.s[j], &pa);
         fd.u_force[j] = u;
-        let passed = pa + fd.iac[i] + fd.u[j] * (u * fd.d_inv[j]);
+        let passed = axpy6::<F>(u * fd.d_inv[j], &fd.u[j], &(pa + fd.iac[i]));
         fd.pa[p] += passed;
     }
-    let a0 = cholesky6_solve(&fd.base_factor, &(-fd.pa[0]));
+    let a0 = cholesky6_solve::<F>(&fd.base_factor, &(-fd.pa[0]));
     fd.a[0] = a0;
     for r in 0..6 {
         fd.nu_dot[r] = a0[r];
@@ -186,8 +208,8 @@ fn accelerations_dispatch(ws: &mut Workspace, tau: &[f64], wrench: &Vector6<f64>
         let j = i - 1;
         let p = ws.parent[i];
         let a = fd.a[p] + fd.c[i];
-        let qdd = (fd.u_force[j] - fd.u[j].dot(&a)) * fd.d_inv[j];
-        fd.a[i] = a + fd.s[j] * qdd;
+        let qdd = (fd.u_force[j] - dot6::<F>(&fd.u[j], &a)) * fd.d_inv[j];
+        fd.a[i] = axpy6::<F>(qdd, &fd.s[j], &a);
         fd.nu_dot[6 + j] = qdd;
         fd.effort[j] = tau[j];
     }

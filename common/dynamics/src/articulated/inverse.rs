@@ -23,13 +23,15 @@ use multiversion::multiversion;
 use nalgebra::{Matrix3, Vector6};
 
 use super::spatial6::{
-    cholesky6, cholesky6_solve, cross_force, cross_motion, rigid_add, rigid_matrix, rigid_mul,
-    twist6,
+    axpy6, cholesky6, cholesky6_solve, cross_force, cross_motion, dot6, rigid_add, rigid_matrix,
+    rigid_mul, twist6,
 };
 use super::{BaseLoad, check_nu, wrench6};
+use crate::arith::{Fma, Fused, Separate};
 use crate::error::{KernelError, check_vector};
 use crate::kinematics::forward_kinematics_dispatch;
 use crate::workspace::Workspace;
+use multiversion::target::match_target;
 
 /// The spacecraft's acceleration and the joint efforts for joint positions `q`, velocities
 /// `nu = [v_b (m/s), ω_b (rad/s), q̇]`, imposed joint accelerations `qdd` and the
@@ -129,6 +131,14 @@ pub fn hybrid_load(
 
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), KernelError> {
+    match_target! {
+        "x86_64+fma" => prepare::<Fused>(ws, removed),
+        _ => prepare::<Separate>(ws, removed),
+    }
+}
+
+#[inline(always)]
+fn prepare<F: Fma>(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), KernelError> {
     let n = ws.n;
     let fd = &mut ws.fd;
     for i in 0..=n {
@@ -142,7 +152,7 @@ fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), Ke
         let p = ws.parent[i];
         let c = fd.composite[i];
         rigid_add(&mut fd.composite[p], &c);
-        fd.coupling[i - 1] = rigid_mul(&c, &fd.s[i - 1]);
+        fd.coupling[i - 1] = rigid_mul::<F>(&c, &fd.s[i - 1]);
     }
     let mut a_base = rigid_matrix(&fd.composite[0]);
     for r in 0..3 {
@@ -150,8 +160,8 @@ fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), Ke
             a_base[(3 + r, 3 + c)] -= removed[(r, c)];
         }
     }
-    fd.hybrid_factor =
-        cholesky6(&a_base).ok_or(KernelError::ArticulatedInertiaNotPositiveDefinite { body: 0 })?;
+    fd.hybrid_factor = cholesky6::<F>(&a_base)
+        .ok_or(KernelError::ArticulatedInertiaNotPositiveDefinite { body: 0 })?;
     Ok(())
 }
 
@@ -159,16 +169,24 @@ fn prepare_dispatch(ws: &mut Workspace, removed: &Matrix3<f64>) -> Result<(), Ke
 /// spacecraft held (`pa[0]` the spacecraft's, load not included).
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn motion_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64]) {
+    match_target! {
+        "x86_64+fma" => motion::<Fused>(ws, nu, qdd),
+        _ => motion::<Separate>(ws, nu, qdd),
+    }
+}
+
+#[inline(always)]
+fn motion<F: Fma>(ws: &mut Workspace, nu: &[f64], qdd: &[f64]) {
     let n = ws.n;
     let fd = &mut ws.fd;
     let v0 = Vector6::from_column_slice(&nu[..6]);
     let body0 = fd.body[0];
-    let h0 = rigid_mul(&body0, &v0);
+    let h0 = rigid_mul::<F>(&body0, &v0);
     fd.v[0] = v0;
     fd.a[0] = Vector6::zeros();
-    fd.pa[0] = cross_force(&v0, &h0);
+    fd.pa[0] = cross_force::<F>(&v0, &h0);
     let mut momentum = h0;
-    let mut twice_energy = v0.dot(&h0);
+    let mut twice_energy = dot6::<F>(&v0, &h0);
     for i in 1..=n {
         let j = i - 1;
         let p = ws.parent[i];
@@ -176,38 +194,46 @@ fn motion_dispatch(ws: &mut Workspace, nu: &[f64], qdd: &[f64]) {
         let vj = s * nu[6 + j];
         let vp = fd.v[p];
         let v = vp + vj;
-        let a = fd.a[p] + cross_motion(&vp, &vj) + s * qdd[j];
+        let a = axpy6::<F>(qdd[j], &s, &(fd.a[p] + cross_motion::<F>(&vp, &vj)));
         let body = &fd.body[i];
-        let h = rigid_mul(body, &v);
+        let h = rigid_mul::<F>(body, &v);
         fd.v[i] = v;
         fd.a[i] = a;
-        fd.pa[i] = rigid_mul(body, &a) + cross_force(&v, &h);
+        fd.pa[i] = rigid_mul::<F>(body, &a) + cross_force::<F>(&v, &h);
         fd.nu_dot[6 + j] = qdd[j];
         momentum += h;
-        twice_energy += v.dot(&h);
+        twice_energy += dot6::<F>(&v, &h);
     }
     for i in (1..=n).rev() {
         let p = ws.parent[i];
         let f = fd.pa[i];
-        fd.held_effort[i - 1] = fd.s[i - 1].dot(&f);
+        fd.held_effort[i - 1] = dot6::<F>(&fd.s[i - 1], &f);
         fd.pa[p] += f;
     }
     fd.momentum = momentum;
     fd.kinetic_energy = 0.5 * twice_energy;
-    fd.base_momentum = rigid_mul(&fd.composite[0], &v0);
+    fd.base_momentum = rigid_mul::<F>(&fd.composite[0], &v0);
 }
 
 /// Step 3: `a_0` from the factor, then the efforts `τ_j = S_jᵀ F_i + (Iᶜ_i S_j)ᵀ a_0`
 /// (`Iᶜ_i` symmetric). Reads the motion's results, does not change them.
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn load_dispatch(ws: &mut Workspace, wrench: &Vector6<f64>) {
+    match_target! {
+        "x86_64+fma" => load::<Fused>(ws, wrench),
+        _ => load::<Separate>(ws, wrench),
+    }
+}
+
+#[inline(always)]
+fn load<F: Fma>(ws: &mut Workspace, wrench: &Vector6<f64>) {
     let n = ws.n;
     let fd = &mut ws.fd;
-    let a0 = cholesky6_solve(&fd.hybrid_factor, &(wrench - fd.pa[0]));
+    let a0 = cholesky6_solve::<F>(&fd.hybrid_factor, &(wrench - fd.pa[0]));
     for r in 0..6 {
         fd.nu_dot[r] = a0[r];
     }
     for j in 0..n {
-        fd.effort[j] = fd.held_effort[j] + fd.coupling[j].dot(&a0);
+        fd.effort[j] = fd.held_effort[j] + dot6::<F>(&fd.coupling[j], &a0);
     }
 }
