@@ -12,13 +12,7 @@ use edm_testkit::shipped_model;
 fn simulator(model: &str, mode: ControlMode, arm: ArmMode, dynamics: Dynamics) -> Simulator {
     let model = shipped_model(model);
     let n = model.dof();
-    let waypoints: Vec<Vec<f64>> = (0..8)
-        .map(|k| {
-            (0..n)
-                .map(|j| 0.6 * ((k as f64) * 0.7 + j as f64 * 1.3).sin())
-                .collect()
-        })
-        .collect();
+    let waypoints = edm_testkit::random::sweeping_waypoints(n, 8);
     let durations = vec![2.0; waypoints.len() - 1];
     let path = ProfiledPath::through(0.0, waypoints, &durations, Profile::HalfSine).unwrap();
     let mut c = SimConfig::default();

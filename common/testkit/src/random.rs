@@ -54,3 +54,15 @@ pub fn random_q(model: &Model, rng: &mut ChaCha8Rng) -> Vec<f64> {
 pub fn random_vector(n: usize, rng: &mut ChaCha8Rng, scale: f64) -> Vec<f64> {
     (0..n).map(|_| symmetric(rng, scale)).collect()
 }
+
+/// `count` waypoints of `n` joints, `0.6 sin(0.7 k + 1.3 j)` rad for waypoint k, joint j:
+/// deterministic, and between any two of them every joint moves (a simulator workload).
+pub fn sweeping_waypoints(n: usize, count: usize) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|k| {
+            (0..n)
+                .map(|j| 0.6 * ((k as f64) * 0.7 + j as f64 * 1.3).sin())
+                .collect()
+        })
+        .collect()
+}

@@ -11,13 +11,7 @@ pub const MODEL: &str = "arm7_large_spacecraft";
 pub fn simulator(mode: ControlMode, arm: ArmMode) -> Simulator {
     let model = edm_model::builtin::resolve(MODEL).unwrap().model;
     let n = model.dof();
-    let waypoints: Vec<Vec<f64>> = (0..1801)
-        .map(|k| {
-            (0..n)
-                .map(|j| 0.6 * ((k as f64) * 0.7 + j as f64 * 1.3).sin())
-                .collect()
-        })
-        .collect();
+    let waypoints = edm_testkit::random::sweeping_waypoints(n, 1801);
     let durations = vec![2.0; waypoints.len() - 1];
     let path = ProfiledPath::through(0.0, waypoints, &durations, Profile::HalfSine).unwrap();
     let mut c = SimConfig::default();
