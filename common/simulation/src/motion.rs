@@ -59,7 +59,7 @@ impl MotionSource {
 }
 
 /// The last sample taken, keyed by its time's bits and side.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 struct LastSample {
     key: Option<(u64, Side)>,
     q: Vec<f64>,
@@ -71,7 +71,7 @@ struct LastSample {
 /// same instant up to three times (two RK4 mid-point stages; the last stage, the reset of a
 /// prescribed arm and the step's end evaluation), and a trajectory's sample (a search over
 /// its knots, a profile or a spline) costs more than the copy. Sampling never allocates.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub(crate) struct ArmMotion {
     source: MotionSource,
     last: RefCell<LastSample>,
