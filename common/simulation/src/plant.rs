@@ -58,6 +58,7 @@
 //! above. The two agree to ≈ κ(H) ε per evaluation (`tests/articulated_crosscheck.rs`).
 
 mod articulated;
+mod kept;
 mod mass_matrix;
 
 use edm_dynamics::{Workspace, crba::mass_matrix};
@@ -71,6 +72,7 @@ use crate::error::SimError;
 use crate::motion::ArmMotion;
 use articulated::LastEvaluation;
 use edm_numeric::Side;
+use kept::Kept;
 
 /// Index of the angular rows in a linear-first twist or wrench (DESIGN.md §2).
 pub const ANGULAR: std::ops::Range<usize> = 3..6;
@@ -214,16 +216,13 @@ pub(crate) struct Plant {
     /// The hybrid inverse dynamics' workspace (articulated mode), apart from `ws` so that
     /// `ws` keeps the articulated inertias of the last `(q, ν)`.
     hybrid_ws: Workspace,
-    /// The `(q, ν)` that `ws`'s articulated inertias belong to, if valid.
-    aba_of: (Vec<f64>, Vec<f64>),
-    aba_valid: bool,
-    /// The `q` that `hybrid_ws`'s composite inertias belong to, if valid.
-    hybrid_of: Vec<f64>,
-    hybrid_valid: bool,
-    /// The `(ν, q̈)` that `hybrid_ws`'s held-spacecraft forces belong to (at `hybrid_of`),
-    /// if valid.
-    motion_of: (Vec<f64>, Vec<f64>),
-    motion_valid: bool,
+    /// The `(q, ν)` that `ws`'s articulated inertias belong to.
+    aba_kept: Kept,
+    /// The `q` that `hybrid_ws`'s composite inertias belong to.
+    hybrid_kept: Kept,
+    /// The `(ν, q̈)` that `hybrid_ws`'s held-spacecraft forces belong to (at the `q` of
+    /// `hybrid_kept`; cleared when that changes).
+    motion_kept: Kept,
     last: LastEvaluation,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
@@ -235,12 +234,10 @@ pub(crate) struct Plant {
     scratch_qd: Vec<f64>,
     full: DMatrix<f64>,
     full_rhs: DVector<f64>,
-    /// The `q` that the workspace's `H` belongs to (`H` depends on `q` only), if valid.
-    h_of: Vec<f64>,
-    h_valid: bool,
-    /// The `(q, ν)` that the workspace's bias belongs to, if valid.
-    bias_of: (Vec<f64>, Vec<f64>),
-    bias_valid: bool,
+    /// The `q` that the workspace's `H` belongs to (`H` depends on `q` only).
+    h_kept: Kept,
+    /// The `(q, ν)` that the workspace's bias belongs to.
+    bias_kept: Kept,
 }
 
 impl Plant {
@@ -253,12 +250,9 @@ impl Plant {
             dynamics,
             ws: Workspace::new(model),
             hybrid_ws: Workspace::new(model),
-            aba_of: (vec![0.0; n], vec![0.0; 6 + n]),
-            aba_valid: false,
-            hybrid_of: vec![0.0; n],
-            hybrid_valid: false,
-            motion_of: (vec![0.0; 6 + n], vec![0.0; n]),
-            motion_valid: false,
+            aba_kept: Kept::new(n + 6 + n),
+            hybrid_kept: Kept::new(n),
+            motion_kept: Kept::new(6 + n + n),
             last: LastEvaluation::default(),
             q: vec![0.0; n],
             qd: vec![0.0; n],
@@ -269,10 +263,8 @@ impl Plant {
             scratch_qd: vec![0.0; n],
             full: DMatrix::zeros(6 + n, 6 + n),
             full_rhs: DVector::zeros(6 + n),
-            h_of: vec![0.0; n],
-            h_valid: false,
-            bias_of: (vec![0.0; n], vec![0.0; 6 + n]),
-            bias_valid: false,
+            h_kept: Kept::new(n),
+            bias_kept: Kept::new(n + 6 + n),
         }
     }
 
@@ -291,17 +283,10 @@ impl Plant {
         let l = self.layout;
         let (n, m) = (l.n, l.m);
         self.q.copy_from_slice(&x[Layout::Q..Layout::Q + n]);
-        if !(self.h_valid
-            && self
-                .h_of
-                .iter()
-                .zip(&self.q)
-                .all(|(a, b)| a.to_bits() == b.to_bits()))
-        {
-            self.h_valid = false;
+        if !self.h_kept.holds(&[&self.q]) {
+            self.h_kept.clear();
             mass_matrix(model, &mut self.ws, &self.q)?;
-            self.h_of.copy_from_slice(&self.q);
-            self.h_valid = true;
+            self.h_kept.set(&[&self.q]);
         }
         let h = self.ws.mass_matrix();
         let mut a = Matrix6::zeros();
@@ -333,7 +318,7 @@ impl Plant {
             x[l.speeds() + k] -= self.rotors.axes[k].dot(&dw);
         }
         x[l.qd()..l.qd() + n].copy_from_slice(new_qd);
-        self.bias_valid = false;
+        self.bias_kept.clear();
         Ok(())
     }
 

@@ -56,38 +56,31 @@ impl Plant {
             f: inputs.force_b,
             n: inputs.moment_b - gyro,
         };
-        let same = |c: &[f64], v: &[f64]| c.iter().zip(v).all(|(a, b)| a.to_bits() == b.to_bits());
         let ws = if prescribed {
-            if !(self.hybrid_valid && same(&self.hybrid_of, &self.q)) {
-                self.hybrid_valid = false;
-                self.motion_valid = false;
+            if !self.hybrid_kept.holds(&[&self.q]) {
+                self.hybrid_kept.clear();
+                // Preparing drops the workspace's motion too.
+                self.motion_kept.clear();
                 hybrid_prepare(
                     model,
                     &mut self.hybrid_ws,
                     &self.q,
                     &self.rotors.spin_inertia_b,
                 )?;
-                self.hybrid_of.copy_from_slice(&self.q);
-                self.hybrid_valid = true;
+                self.hybrid_kept.set(&[&self.q]);
             }
             let ws = &mut self.hybrid_ws;
-            if !(self.motion_valid
-                && same(&self.motion_of.0, &self.nu)
-                && same(&self.motion_of.1, &self.qdd))
-            {
-                self.motion_valid = false;
+            if !self.motion_kept.holds(&[&self.nu, &self.qdd]) {
+                self.motion_kept.clear();
                 hybrid_motion(model, ws, &self.nu, &self.qdd)?;
-                self.motion_of.0.copy_from_slice(&self.nu);
-                self.motion_of.1.copy_from_slice(&self.qdd);
-                self.motion_valid = true;
+                self.motion_kept.set(&[&self.nu, &self.qdd]);
             }
             hybrid_load(model, ws, &wrench_b)?;
             self.effort.copy_from_slice(ws.fd_effort());
             ws
         } else {
-            if !(self.aba_valid && same(&self.aba_of.0, &self.q) && same(&self.aba_of.1, &self.nu))
-            {
-                self.aba_valid = false;
+            if !self.aba_kept.holds(&[&self.q, &self.nu]) {
+                self.aba_kept.clear();
                 articulate(
                     model,
                     &mut self.ws,
@@ -95,9 +88,7 @@ impl Plant {
                     &self.nu,
                     &self.rotors.spin_inertia_b,
                 )?;
-                self.aba_of.0.copy_from_slice(&self.q);
-                self.aba_of.1.copy_from_slice(&self.nu);
-                self.aba_valid = true;
+                self.aba_kept.set(&[&self.q, &self.nu]);
             }
             accelerations(model, &mut self.ws, &inputs.joint_effort, &wrench_b)?;
             self.effort.copy_from_slice(&inputs.joint_effort);

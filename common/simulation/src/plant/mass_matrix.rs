@@ -16,19 +16,15 @@ impl Plant {
     /// last stage and the end evaluation share `q`, and the end evaluation and the next step's
     /// first stage share `(q, ν)`.
     pub(super) fn update_kernel(&mut self, model: &Model) -> Result<(), SimError> {
-        let same = |c: &[f64], v: &[f64]| c.iter().zip(v).all(|(a, b)| a.to_bits() == b.to_bits());
-        if !(self.h_valid && same(&self.h_of, &self.q)) {
-            self.h_valid = false;
+        if !self.h_kept.holds(&[&self.q]) {
+            self.h_kept.clear();
             mass_matrix(model, &mut self.ws, &self.q)?;
-            self.h_of.copy_from_slice(&self.q);
-            self.h_valid = true;
+            self.h_kept.set(&[&self.q]);
         }
-        if !(self.bias_valid && same(&self.bias_of.0, &self.q) && same(&self.bias_of.1, &self.nu)) {
-            self.bias_valid = false;
+        if !self.bias_kept.holds(&[&self.q, &self.nu]) {
+            self.bias_kept.clear();
             bias_forces(model, &mut self.ws, &self.q, &self.nu)?;
-            self.bias_of.0.copy_from_slice(&self.q);
-            self.bias_of.1.copy_from_slice(&self.nu);
-            self.bias_valid = true;
+            self.bias_kept.set(&[&self.q, &self.nu]);
         }
         Ok(())
     }
