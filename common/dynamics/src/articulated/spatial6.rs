@@ -218,9 +218,8 @@ mod tests {
             w: ang(&v),
         };
         let h = i.momentum(&t);
-        assert!(close(&rigid_mul::<F>(&i, &v), &join(&h.f, &h.n)));
-        let matrix = rigid_matrix(&i);
-        assert!(close(&(matrix * v), &rigid_mul::<F>(&i, &v)));
+        assert!((rigid_mul::<F>(&i, &v) - join(&h.f, &h.n)).norm() < 1e-14);
+        assert!((rigid_matrix(&i) * v - rigid_mul::<F>(&i, &v)).norm() < 1e-14);
         let m = Vector6::new(-0.2, 0.4, 1.0, 0.0, 0.3, 0.9);
         let tm = Twist {
             v: lin(&m),
@@ -267,6 +266,17 @@ mod tests {
         assert_eq!(
             cross_motion::<Separate>(&v, &m),
             twist6(&t.cross_motion(&tm))
+        );
+        let i = SpatialInertia::from_com(
+            3.0,
+            &Vector3::new(0.2, -0.4, 1.1),
+            &nalgebra::Matrix3::new(2.0, 0.1, 0.0, 0.1, 1.5, -0.2, 0.0, -0.2, 1.0),
+        );
+        let h = i.momentum(&t);
+        let f = t.cross_force(&h);
+        assert_eq!(
+            cross_force::<Separate>(&v, &join(&h.f, &h.n)),
+            join(&f.f, &f.n)
         );
     }
 }
