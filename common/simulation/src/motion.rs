@@ -108,11 +108,6 @@ impl ArmMotion {
     pub fn sample(&self, t: f64, side: Side, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         let key = Some((t.to_bits(), side));
         let mut last = self.last.borrow_mut();
-        if last.q.len() != q.len() {
-            // Not the arm this motion was made for: sample directly, keep nothing.
-            drop(last);
-            return self.source.sample(t, side, q, qd, qdd);
-        }
         if last.key != key {
             let kept = &mut *last;
             self.source
