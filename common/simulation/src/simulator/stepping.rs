@@ -187,9 +187,7 @@ impl Simulator {
         let (x, stage, model, inputs) = (&mut self.x, &mut self.stage, &self.model, &self.inputs);
         self.plant
             .derivative(model, t0, Side::Right, x, inputs, drive, true, k1)?;
-        for i in 0..x.len() {
-            stage[i] = x[i] + 0.5 * h * k1[i];
-        }
+        stage_state(stage, x, 0.5 * h, k1);
         self.plant.derivative(
             model,
             t0 + 0.5 * h,
@@ -200,9 +198,7 @@ impl Simulator {
             false,
             k2,
         )?;
-        for i in 0..x.len() {
-            stage[i] = x[i] + 0.5 * h * k2[i];
-        }
+        stage_state(stage, x, 0.5 * h, k2);
         self.plant.derivative(
             model,
             t0 + 0.5 * h,
@@ -213,13 +209,16 @@ impl Simulator {
             false,
             k3,
         )?;
-        for i in 0..x.len() {
-            stage[i] = x[i] + h * k3[i];
-        }
+        stage_state(stage, x, h, k3);
         self.plant
             .derivative(model, t0 + h, Side::Left, stage, inputs, drive, false, k4)?;
-        for i in 0..x.len() {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        for (((xi, a), (b, c)), d) in x
+            .iter_mut()
+            .zip(k1.iter())
+            .zip(k2.iter().zip(k3.iter()))
+            .zip(k4.iter())
+        {
+            *xi += h / 6.0 * (a + 2.0 * (b + c) + d);
         }
         Ok(())
     }
@@ -240,5 +239,13 @@ impl Simulator {
         )?;
         self.publish(t);
         Ok(())
+    }
+}
+
+/// `stage = x + c k`, element by element (zipped, so that it vectorises: the state has ≈ 30
+/// entries and this runs three times per RK4 step).
+fn stage_state(stage: &mut [f64], x: &[f64], c: f64, k: &[f64]) {
+    for ((s, xi), ki) in stage.iter_mut().zip(x).zip(k) {
+        *s = xi + c * ki;
     }
 }
