@@ -331,3 +331,131 @@ pub(super) fn kernel_flow_control(
         c: coefficients,
     }))
 }
+
+#[cfg(test)]
+mod fold_experiment {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::ee::{BaseMode, EeKinematics, EeTask};
+    use crate::pose::SpacecraftPose;
+
+    /// The EE-stationary horizontal direction at `q` other than joint 7's: `N w` for the
+    /// right singular vector of `A N` with the smallest singular value among those whose
+    /// `N w` is not mostly joint 7.
+    fn fold_direction(
+        task: &mut Task<'_>,
+        q: &[f64],
+        prev: Option<&DVector<f64>>,
+    ) -> (DVector<f64>, f64) {
+        let (a, nb) = task.kin.task_and_null(q).unwrap();
+        let an = &a * &nb;
+        // Right singular vectors of the 3x4 A N: eigenvectors of (AN)^T AN (4x4).
+        let g = an.transpose() * &an;
+        let eig = g.symmetric_eigen();
+        let mut best: Option<(f64, DVector<f64>)> = None;
+        for i in 0..eig.eigenvalues.len() {
+            let w = eig.eigenvectors.column(i).into_owned();
+            let v = &nb * &w;
+            if v[6].abs() > 0.7 {
+                continue;
+            }
+            let s = eig.eigenvalues[i].max(0.0).sqrt();
+            if best.as_ref().is_none_or(|b| s < b.0) {
+                best = Some((s, v));
+            }
+        }
+        let (s, mut v) = best.unwrap();
+        v /= v.norm();
+        if let Some(p) = prev {
+            if v.dot(p) < 0.0 {
+                v = -v;
+            }
+        }
+        (v, s)
+    }
+
+    #[test]
+    #[ignore]
+    fn crossing_the_fold() {
+        let m = edm_model::builtin::resolve("arm7_large_spacecraft")
+            .unwrap()
+            .model;
+        let from = [0.0, 0.6, 0.0, -1.0, 0.0, 0.9, 0.0];
+        let mode = if std::env::var_os("FREE").is_some() {
+            BaseMode::FreeFloating
+        } else {
+            BaseMode::Held
+        };
+        let et = EeTask {
+            frame: m.end_effector(),
+            pose: SpacecraftPose::default(),
+            dims: 3,
+            mode,
+        };
+        let mut task = Task {
+            kin: EeKinematics::new(&m, et, &from).unwrap(),
+            dims: 3,
+        };
+        let x0 = task.position(&from).unwrap();
+        let dirs: Vec<(&str, [f64; 3])> = vec![
+            ("+y", [0.0, 1.0, 0.0]),
+            ("-y", [0.0, -1.0, 0.0]),
+            ("+z", [0.0, 0.0, 1.0]),
+            ("-z", [0.0, 0.0, -1.0]),
+            ("+x", [1.0, 0.0, 0.0]),
+            ("-x", [-1.0, 0.0, 0.0]),
+        ];
+        for (name, d) in dirs {
+            let goal = &x0 + DVector::from_column_slice(&d) * 0.3;
+            let r = Reference {
+                x0: x0.clone(),
+                goal: goal.clone(),
+            };
+            let (nodes, complete) = integrate_partial(&mut task, &from, &r).unwrap();
+            let q_stall = nodes.last().unwrap().1.clone();
+            let miss = (task.position(q_stall.as_slice()).unwrap() - &goal).norm();
+            eprintln!("{name}: straight flow complete={complete} miss {miss:.4} m");
+            if complete && miss < 1e-4 {
+                continue;
+            }
+            for sign in [1.0, -1.0] {
+                let mut q = q_stall.clone();
+                let mut prev: Option<DVector<f64>> = None;
+                let step = 0.005;
+                let mut travelled = 0.0;
+                let mut smin_min = f64::INFINITY;
+                for target in [0.05, 0.1, 0.2, 0.4, 0.8] {
+                    while travelled < target - 1e-12 {
+                        // midpoint step along the fold direction
+                        let (v1, s1) = fold_direction(&mut task, q.as_slice(), prev.as_ref());
+                        let v1 = if prev.is_none() { v1 * sign } else { v1 };
+                        let qm = &q + &v1 * (0.5 * step);
+                        let (v2, _) = fold_direction(&mut task, qm.as_slice(), Some(&v1));
+                        q += &v2 * step;
+                        prev = Some(v2);
+                        travelled += step;
+                        smin_min = smin_min.min(s1);
+                    }
+                    let x = task.position(q.as_slice()).unwrap();
+                    let r2 = Reference {
+                        x0: x.clone(),
+                        goal: goal.clone(),
+                    };
+                    let (n2, c2) = integrate_partial(&mut task, q.as_slice(), &r2).unwrap();
+                    let qe = &n2.last().unwrap().1;
+                    let miss2 = (task.position(qe.as_slice()).unwrap() - &goal).norm();
+                    let (_, s_here) = fold_direction(&mut task, q.as_slice(), None);
+                    let inside = qe.iter().zip(m.joints()).all(|(v, j)| {
+                        j.limits
+                            .position
+                            .is_none_or(|(lo, hi)| *v >= lo && *v <= hi)
+                    });
+                    eprintln!(
+                        "  sign {sign:+} δ {target:.2}: EE moved {:.4} m, σ(AN) here {s_here:.2e} (min on the way {smin_min:.1e}); flow to goal complete={c2} miss {miss2:.2e} m, within limits {inside}",
+                        (&x - &x0).norm() - 0.0
+                    );
+                }
+            }
+        }
+    }
+}
