@@ -46,6 +46,13 @@ use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateE
 use iceoryx2::waitset::WaitSetAttachmentError;
 
 use crate::Ipc;
+type Spare<T> = iceoryx2::sample_mut_uninit::SampleMutUninit<Ipc, core::mem::MaybeUninit<T>, ()>;
+struct HeldSample<T: Debug + ZeroCopySend + 'static>(core::cell::RefCell<Option<Spare<T>>>);
+impl<T: Debug + ZeroCopySend + 'static> Debug for HeldSample<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("HeldSample")
+    }
+}
 use crate::compat::{Incompatibility, Services, StreamEnd};
 use crate::node::IpcNode;
 
@@ -300,7 +307,8 @@ impl Wakeups {
 /// `#[type_name("…")]`).
 #[derive(Debug)]
 pub struct StreamPublisher<T: Debug + ZeroCopySend + 'static> {
-    // Field order = drop order: ports before their services.
+    // Field order = drop order: a held sample before its publisher, ports before services.
+    spare: HeldSample<T>,
     publisher: Publisher<Ipc, T, ()>,
     notifier: Notifier<Ipc>,
     services: Services<T>,
@@ -333,6 +341,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
                 source,
             })?;
         Ok(Self {
+            spare: HeldSample(core::cell::RefCell::new(None)),
             publisher,
             notifier,
             services,
@@ -355,7 +364,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     /// `value` is copied once (stack → shared memory); see [`StreamPublisher::publish_with`]
     /// for large payloads.
     pub fn publish(&self, value: T) -> Result<Published, PublishError> {
-        let sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+        let sample = self.take_or_loan()?;
         let subscribers = sample
             .write_payload(value)
             .send()
@@ -370,7 +379,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     where
         T: Copy,
     {
-        let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+        let mut sample = self.take_or_loan()?;
         // SAFETY: the destination is the loaned, properly aligned, exclusively owned payload
         // slot of one T; the source is a valid T (Copy: a bitwise copy is a valid value) in
         // the caller's memory, which cannot overlap the freshly loaned slot.
@@ -396,6 +405,26 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
         write(sample.payload_mut());
         let subscribers = sample.send().map_err(PublishError::Send)?;
         self.wake(subscribers)
+    }
+
+    /// EXPERIMENT: loans the next sample now and writes its bytes (zeros), off the
+    /// publish path: the next publish finds its slot in this core's cache, loaned.
+    pub fn prepare(&self) -> Result<(), PublishError> {
+        let mut spare = self.spare.0.borrow_mut();
+        if spare.is_none() {
+            let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+            // SAFETY: writing bytes into the exclusively loaned slot of one T.
+            unsafe { core::ptr::write_bytes(sample.payload_mut().as_mut_ptr(), 0, 1) };
+            *spare = Some(sample);
+        }
+        Ok(())
+    }
+
+    fn take_or_loan(&self) -> Result<Spare<T>, PublishError> {
+        match self.spare.0.borrow_mut().take() {
+            Some(s) => Ok(s),
+            None => self.publisher.loan_uninit().map_err(PublishError::Loan),
+        }
     }
 
     fn wake(&self, subscribers: usize) -> Result<Published, PublishError> {

@@ -537,6 +537,9 @@ fn busy_poll(
             last_step = now;
             state.run_cycle(commands, 0)?;
         }
+        if std::env::var_os("EDM_PREPARE_S").is_some() {
+            state.ports.reports.prepare()?;
+        }
         state.housekeeping(commands, now)?;
         std::hint::spin_loop();
     }

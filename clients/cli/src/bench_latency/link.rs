@@ -42,6 +42,10 @@ pub(crate) trait Link {
         sequence: u64,
         deadline_ns: u64,
     ) -> anyhow::Result<Option<(ReportStamps, u64)>>;
+    /// EXPERIMENT: get the next send ready off the measured path.
+    fn prepare(&mut self) -> anyhow::Result<()> {
+        Ok(())
+    }
 }
 
 /// iceoryx2: publish the command (loan, write, send, notify); in event mode wait on the
@@ -68,6 +72,13 @@ impl std::fmt::Debug for IceoryxLink {
 impl Link for IceoryxLink {
     fn send(&mut self, command: &JointCommand) -> anyhow::Result<()> {
         self.commands.publish(*command)?;
+        Ok(())
+    }
+
+    fn prepare(&mut self) -> anyhow::Result<()> {
+        if std::env::var_os("EDM_PREPARE_C").is_some() {
+            self.commands.prepare()?;
+        }
         Ok(())
     }
 

@@ -402,6 +402,7 @@ fn drive(
             m.back
                 .saturating_record(held.saturating_sub(r.compute_stamp_ns).max(1));
         }
+        link.prepare()?;
         pacer.wait()?;
     }
     Ok(m)
