@@ -357,6 +357,18 @@ fn calls(settings: &IpcSettings, rows: &mut Vec<Row>) -> Result<(), Box<dyn Erro
             let _ = publisher.publish(Small::new(seq));
         },
     ));
+    rows.push(measure(
+        "edm StreamPublisher::publish after prepare_next, consumer polls (the loan done before)",
+        N,
+        || {
+            let _ = subscriber.poll_all(|_| {});
+            let _ = publisher.prepare_next();
+        },
+        || {
+            seq += 1;
+            let _ = publisher.publish(Small::new(seq));
+        },
+    ));
 
     let mut small_settings = StreamSettings::latest_value();
     small_settings.max_subscribers = 2;

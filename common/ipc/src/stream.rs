@@ -22,13 +22,15 @@
 //!   socket (≈1 µs); `poll_*` only touch shared memory (≈0.1 µs).
 //! - `publish` / `publish_with` do **one heap allocation of 48 bytes per call**, inside
 //!   iceoryx2 0.10's `Publisher::loan_uninit` (an `Arc` for the loaned sample's shared
-//!   state, `ChunkMutSharedState::new`); nothing in the public API avoids it. Its notify
+//!   state, `ChunkMutSharedState::new`); nothing in the public API avoids it, but
+//!   `prepare_next` moves it (with the loan) off the publish, into the loop's idle time. Its notify
 //!   costs a syscall (≈1 µs) only when the consumer drained the previous wake-up.
 //! - A new or vanished peer makes the next call update its connections once (that may
 //!   allocate).
 
 use core::cell::Cell;
 use core::fmt::Debug;
+use core::mem::MaybeUninit;
 use core::time::Duration;
 
 use iceoryx2::port::listener::{Listener, ListenerCreateError, ListenerWaitError};
@@ -46,15 +48,23 @@ use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateE
 use iceoryx2::waitset::WaitSetAttachmentError;
 
 use crate::Ipc;
-type Spare<T> = iceoryx2::sample_mut_uninit::SampleMutUninit<Ipc, core::mem::MaybeUninit<T>, ()>;
-struct HeldSample<T: Debug + ZeroCopySend + 'static>(core::cell::RefCell<Option<Spare<T>>>);
-impl<T: Debug + ZeroCopySend + 'static> Debug for HeldSample<T> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str("HeldSample")
-    }
-}
 use crate::compat::{Incompatibility, Services, StreamEnd};
 use crate::node::IpcNode;
+
+/// A loaned, not yet sent sample of a [`StreamPublisher`].
+type Loaned<T> = iceoryx2::sample_mut_uninit::SampleMutUninit<Ipc, MaybeUninit<T>, ()>;
+
+/// The sample [`StreamPublisher::prepare_next`] loaned ahead, until a publish takes it.
+struct Prepared<T: Debug + ZeroCopySend + 'static>(Cell<Option<Loaned<T>>>);
+
+impl<T: Debug + ZeroCopySend + 'static> Debug for Prepared<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let held = self.0.take();
+        let is_held = held.is_some();
+        self.0.set(held);
+        f.debug_tuple("Prepared").field(&is_held).finish()
+    }
+}
 
 /// `subscriber_max_borrowed_samples` every stream is created with, and the least an existing
 /// stream must offer a subscriber: `take_latest` holds the newest sample and the one before it.
@@ -307,8 +317,9 @@ impl Wakeups {
 /// `#[type_name("…")]`).
 #[derive(Debug)]
 pub struct StreamPublisher<T: Debug + ZeroCopySend + 'static> {
-    // Field order = drop order: a held sample before its publisher, ports before services.
-    spare: HeldSample<T>,
+    // Field order = drop order: a prepared sample before its publisher, ports before
+    // their services.
+    prepared: Prepared<T>,
     publisher: Publisher<Ipc, T, ()>,
     notifier: Notifier<Ipc>,
     services: Services<T>,
@@ -341,7 +352,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
                 source,
             })?;
         Ok(Self {
-            spare: HeldSample(core::cell::RefCell::new(None)),
+            prepared: Prepared(Cell::new(None)),
             publisher,
             notifier,
             services,
@@ -364,7 +375,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     /// `value` is copied once (stack → shared memory); see [`StreamPublisher::publish_with`]
     /// for large payloads.
     pub fn publish(&self, value: T) -> Result<Published, PublishError> {
-        let sample = self.take_or_loan()?;
+        let sample = self.loan()?;
         let subscribers = sample
             .write_payload(value)
             .send()
@@ -379,7 +390,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     where
         T: Copy,
     {
-        let mut sample = self.take_or_loan()?;
+        let mut sample = self.loan()?;
         // SAFETY: the destination is the loaned, properly aligned, exclusively owned payload
         // slot of one T; the source is a valid T (Copy: a bitwise copy is a valid value) in
         // the caller's memory, which cannot overlap the freshly loaned slot.
@@ -396,7 +407,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     where
         T: PlacementDefault,
     {
-        let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+        let mut sample = self.loan()?;
         // SAFETY: the pointer is the loaned, properly aligned, exclusively owned payload
         // slot of type T; placement_default initialises every field of it.
         unsafe { T::placement_default(sample.payload_mut().as_mut_ptr()) };
@@ -407,22 +418,35 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
         self.wake(subscribers)
     }
 
-    /// EXPERIMENT: loans the next sample now and writes its bytes (zeros), off the
-    /// publish path: the next publish finds its slot in this core's cache, loaned.
-    pub fn prepare(&self) -> Result<(), PublishError> {
-        let mut spare = self.spare.0.borrow_mut();
-        if spare.is_none() {
-            let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
-            // SAFETY: writing bytes into the exclusively loaned slot of one T.
-            unsafe { core::ptr::write_bytes(sample.payload_mut().as_mut_ptr(), 0, 1) };
-            *spare = Some(sample);
-        }
+    /// Loans the sample the next publish will fill and writes its bytes now (zeros), so
+    /// that the publish finds its slot loaned and in this core's cache: call it after a
+    /// publish, off the latency path (a loop's idle time). The loan's allocation (see the
+    /// module docs) moves here too. Holds one of the publisher's two loans until the next
+    /// publish; a second call before it does nothing.
+    ///
+    /// Measured (BENCHMARKS.md §3b): the service's report and the latency commander's
+    /// command prepared this way cut the 1 kHz busy-poll command → report median by a
+    /// quarter on this VM, both crossings alike.
+    pub fn prepare_next(&self) -> Result<(), PublishError> {
+        let held = self.prepared.0.take();
+        let sample = match held {
+            Some(sample) => sample,
+            None => {
+                let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+                // SAFETY: writes the bytes of the one T in the loaned, exclusively owned
+                // payload slot; a byte pattern written into MaybeUninit needs no validity.
+                unsafe { core::ptr::write_bytes(sample.payload_mut().as_mut_ptr(), 0, 1) };
+                sample
+            }
+        };
+        self.prepared.0.set(Some(sample));
         Ok(())
     }
 
-    fn take_or_loan(&self) -> Result<Spare<T>, PublishError> {
-        match self.spare.0.borrow_mut().take() {
-            Some(s) => Ok(s),
+    /// The prepared sample, or a fresh loan.
+    fn loan(&self) -> Result<Loaned<T>, PublishError> {
+        match self.prepared.0.take() {
+            Some(sample) => Ok(sample),
             None => self.publisher.loan_uninit().map_err(PublishError::Loan),
         }
     }

@@ -181,6 +181,70 @@ fn publish_ref_copies_every_byte_of_a_large_payload() {
     assert_eq!(same, Some(true));
 }
 
+/// A prepared sample is the one the next publish sends, whichever publish it is: every
+/// byte is the published value's (not the zeros it was prepared with), in order; repeated
+/// `prepare_next` calls before a publish hold one loan, not more (a publisher has two: a
+/// third call would fail to loan).
+#[test]
+fn a_prepared_sample_carries_the_next_publish_whichever_it_is() {
+    let domain = TestDomain::new().unwrap();
+    let (producer, consumer) = nodes(&domain);
+    let mut settings = StreamSettings::latest_value().with_buffer(8);
+    settings.max_subscribers = 2;
+    settings.max_publishers = 1;
+    let topic = "edm/test/prepared";
+    let publisher = StreamPublisher::<Large>::create(&producer, topic, &settings).unwrap();
+    let subscriber = StreamSubscriber::<Large>::create(&consumer, topic, &settings).unwrap();
+    let mut value = Box::new(Large {
+        seq: 1,
+        data: [0.0; 65536],
+    });
+    for (i, x) in value.data.iter_mut().enumerate() {
+        *x = i as f64 * 0.25 + 1.0;
+    }
+    for _ in 0..3 {
+        publisher.prepare_next().unwrap();
+    }
+    publisher.publish_ref(&value).unwrap();
+    publisher.prepare_next().unwrap();
+    value.seq = 2;
+    value.data[65535] = -3.0;
+    publisher.publish_ref(&value).unwrap();
+    publisher.prepare_next().unwrap();
+    // A prepared sample and a second loan at once: publish_with takes the prepared one.
+    publisher
+        .publish_with(|large| {
+            large.seq = 3;
+            large.data[7] = 9.5;
+        })
+        .unwrap();
+    publisher.prepare_next().unwrap();
+    let mut seen = Vec::new();
+    subscriber
+        .take_all(|got| {
+            seen.push((
+                got.seq,
+                got.data[0],
+                got.data[7],
+                got.data[65535],
+                got.data[1..65535] == value.data[1..65535],
+            ));
+        })
+        .unwrap();
+    let last = 65535.0 * 0.25 + 1.0;
+    assert_eq!(
+        seen,
+        vec![
+            (1, 1.0, 2.75, last, true),
+            (2, 1.0, 2.75, -3.0, true),
+            (3, 0.0, 9.5, 0.0, false),
+        ]
+    );
+    // A publisher that holds a prepared sample when it goes leaves nothing behind.
+    drop((publisher, subscriber, producer, consumer));
+    assert!(domain.leftovers().unwrap().is_empty());
+}
+
 #[test]
 fn waitset_wakes_on_publish_and_reports_a_missed_deadline() {
     let domain = TestDomain::new().unwrap();

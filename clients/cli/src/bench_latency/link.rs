@@ -42,10 +42,8 @@ pub(crate) trait Link {
         sequence: u64,
         deadline_ns: u64,
     ) -> anyhow::Result<Option<(ReportStamps, u64)>>;
-    /// EXPERIMENT: get the next send ready off the measured path.
-    fn prepare(&mut self) -> anyhow::Result<()> {
-        Ok(())
-    }
+    /// Gets the next send ready, off the measured path (after a report is held).
+    fn prepare_next(&mut self) -> anyhow::Result<()>;
 }
 
 /// iceoryx2: publish the command (loan, write, send, notify); in event mode wait on the
@@ -75,10 +73,10 @@ impl Link for IceoryxLink {
         Ok(())
     }
 
-    fn prepare(&mut self) -> anyhow::Result<()> {
-        if std::env::var_os("EDM_PREPARE_C").is_some() {
-            self.commands.prepare()?;
-        }
+    /// The next command's sample, loaned and written ahead
+    /// ([`StreamPublisher::prepare_next`]), as a latency-minded client does.
+    fn prepare_next(&mut self) -> anyhow::Result<()> {
+        self.commands.prepare_next()?;
         Ok(())
     }
 
@@ -149,6 +147,11 @@ impl UdsLink {
 impl Link for UdsLink {
     fn send(&mut self, command: &JointCommand) -> anyhow::Result<()> {
         self.socket.send(command_bytes(command))?;
+        Ok(())
+    }
+
+    /// Nothing to get ready: the kernel copies the datagram at `send`.
+    fn prepare_next(&mut self) -> anyhow::Result<()> {
         Ok(())
     }
 

@@ -402,7 +402,7 @@ fn drive(
             m.back
                 .saturating_record(held.saturating_sub(r.compute_stamp_ns).max(1));
         }
-        link.prepare()?;
+        link.prepare_next()?;
         pacer.wait()?;
     }
     Ok(m)
