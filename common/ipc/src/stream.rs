@@ -426,7 +426,7 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
     ///
     /// Measured (BENCHMARKS.md §3b): the service's report and the latency commander's
     /// command prepared this way cut the 1 kHz busy-poll command → report median by a
-    /// quarter on this VM, both crossings alike.
+    /// fifth on the development VM, both crossings alike.
     pub fn prepare_next(&self) -> Result<(), PublishError> {
         let held = self.prepared.0.take();
         let sample = match held {
