@@ -23,8 +23,9 @@
 //! - `publish` / `publish_with` do **one heap allocation of 48 bytes per call**, inside
 //!   iceoryx2 0.10's `Publisher::loan_uninit` (an `Arc` for the loaned sample's shared
 //!   state, `ChunkMutSharedState::new`); nothing in the public API avoids it, but
-//!   `prepare_next` moves it (with the loan) off the publish, into the loop's idle time. Its notify
-//!   costs a syscall (≈1 µs) only when the consumer drained the previous wake-up.
+//!   `prepare_next` moves it (with the loan) off the publish, into the loop's idle time.
+//!   Its notify costs a syscall (≈1 µs) only when the consumer drained the previous
+//!   wake-up.
 //! - A new or vanished peer makes the next call update its connections once (that may
 //!   allocate).
 
