@@ -4,22 +4,15 @@
 //! step; and momentum conservation of the articulated run without external force.
 #![allow(clippy::unwrap_used)]
 
-use edm_numeric::{Profile, ProfiledPath};
-use edm_simulation::{ArmMode, ControlMode, Dynamics, SimConfig, SimState, Simulator};
+use edm_simulation::{ArmMode, ControlMode, Dynamics, SimState, Simulator};
 use edm_testkit::shipped_model;
 
-/// 2 s half-sine moves between waypoints that keep every joint moving.
+#[path = "../benches/shared/modes.rs"]
+mod modes;
+
+/// 2 s half-sine moves between waypoints that keep every joint moving (14 s of them).
 fn simulator(model: &str, mode: ControlMode, arm: ArmMode, dynamics: Dynamics) -> Simulator {
-    let model = shipped_model(model);
-    let n = model.dof();
-    let waypoints = edm_testkit::random::sweeping_waypoints(n, 8);
-    let durations = vec![2.0; waypoints.len() - 1];
-    let path = ProfiledPath::through(0.0, waypoints, &durations, Profile::HalfSine).unwrap();
-    let mut c = SimConfig::default();
-    c.control.mode = mode;
-    c.arm.mode = arm;
-    c.integrator.dynamics = dynamics;
-    Simulator::with_trajectory(model, &c, path.into()).unwrap()
+    modes::sweeping(shipped_model(model), 7, mode, arm, dynamics)
 }
 
 /// The state's fields, each a list of numbers.
