@@ -27,6 +27,12 @@ const BUILTIN_WHEELS: &[(&str, &str)] = &[
 pub const MIN_RATE_HZ: f64 = 0.001;
 /// The fastest loop rate (Hz).
 pub const MAX_LOOP_RATE_HZ: f64 = 20_000.0;
+/// Busy-poll mode: the default idle time after which the last computation is rehearsed (µs).
+pub const DEFAULT_KEEP_WARM_US: f64 = 20.0;
+
+/// The longest `loop.keep_warm_us` accepted (µs): one second.
+pub const MAX_KEEP_WARM_US: f64 = 1e6;
+
 /// The fastest health rate (Hz).
 pub const MAX_HEALTH_RATE_HZ: f64 = 1000.0;
 
@@ -65,6 +71,7 @@ struct LoopFile {
     lock_memory: bool,
     hybrid_quantile: f64,
     hybrid_max_spin_fraction: f64,
+    keep_warm_us: f64,
 }
 
 impl Default for LoopFile {
@@ -83,6 +90,7 @@ impl Default for LoopFile {
             lock_memory: true,
             hybrid_quantile: HybridSettings::default().quantile,
             hybrid_max_spin_fraction: HybridSettings::default().max_spin_fraction,
+            keep_warm_us: DEFAULT_KEEP_WARM_US,
         }
     }
 }
@@ -204,6 +212,10 @@ pub struct LoopSettings {
     pub lock_memory: bool,
     /// `wait = "hybrid"`: how the spin margin is chosen.
     pub hybrid: HybridSettings,
+    /// Busy-poll mode: after this long without a command (ns), the loop rehearses the last
+    /// computation ([`crate::DisturbanceCycle::rehearse`]) so that its code and data stay
+    /// in the core's caches; 0: never. No output changes (BENCHMARKS.md §3b).
+    pub keep_warm_ns: u64,
 }
 
 /// Validated limit-checking settings (the `[limits]` table), shared with the simulator.
@@ -330,6 +342,15 @@ impl ServiceConfig {
                 max_spin_fraction: l.hybrid_max_spin_fraction,
                 ..HybridSettings::default()
             },
+            keep_warm_ns: if (0.0..=MAX_KEEP_WARM_US).contains(&l.keep_warm_us) {
+                (l.keep_warm_us * 1e3).round() as u64
+            } else {
+                return Err(invalid(
+                    "loop.keep_warm_us",
+                    l.keep_warm_us,
+                    "must be 0 (off) or a number of microseconds up to 1000000 (1 s)",
+                ));
+            },
         };
         if !(l.hybrid_quantile > 0.0 && l.hybrid_quantile < 1.0) {
             return Err(invalid(
@@ -422,7 +443,7 @@ impl ServiceConfig {
         format!(
             "config {}: mode {:?}, period {} ns ({:.1} Hz), wait {:?}, stale timeout {} ms, \
              health every {} ms, events at most every {} ms, housekeeping every {} ms, \
-             dead-node cleanup every {} ms, real-time {}; limits: position {}, velocity {}, acceleration {} \
+             dead-node cleanup every {} ms, real-time {}, busy-poll rehearsal {}; limits: position {}, velocity {}, acceleration {} \
              (default acceleration max {:?}); wheels {} ({} wheels: {}); saturation caution {} warning {} \
              hysteresis {}",
             self.source,
@@ -441,6 +462,10 @@ impl ServiceConfig {
                     "SCHED_FIFO {p}{}",
                     if l.lock_memory { " + mlockall" } else { "" }
                 ),
+            },
+            match l.keep_warm_ns {
+                0 => "off".to_owned(),
+                ns => format!("after {} µs idle", ns as f64 * 1e-3),
             },
             self.limits.check_position,
             self.limits.check_velocity,
@@ -531,6 +556,36 @@ mod tests {
         assert_eq!(c.wheels.len(), 4);
         assert_eq!(c.wheels_name, "pyramid4");
         assert!(c.summary().contains("wheels pyramid4 (4 wheels"));
+        // The file states the compiled-in default.
+        assert_eq!(
+            c.loop_settings.keep_warm_ns,
+            (DEFAULT_KEEP_WARM_US * 1e3) as u64
+        );
+        assert!(c.summary().contains("busy-poll rehearsal after 20 µs idle"));
+    }
+
+    #[test]
+    fn keep_warm_takes_zero_to_one_second_and_names_its_key_otherwise() {
+        let with = |v: &str| {
+            let text =
+                DEFAULT_CONFIG.replace("keep_warm_us = 20.0", &format!("keep_warm_us = {v}"));
+            ServiceConfig::parse(&text, "k.toml", None)
+        };
+        let off = with("0.0").unwrap();
+        assert_eq!(off.loop_settings.keep_warm_ns, 0);
+        assert!(off.summary().contains("busy-poll rehearsal off"));
+        assert_eq!(with("2.5").unwrap().loop_settings.keep_warm_ns, 2_500);
+        assert_eq!(
+            with("1000000.0").unwrap().loop_settings.keep_warm_ns,
+            1_000_000_000
+        );
+        for bad in ["-1.0", "nan", "inf", "1000000.5"] {
+            let err = with(bad).unwrap_err().to_string();
+            assert!(
+                err.contains("k.toml") && err.contains("loop.keep_warm_us"),
+                "{bad}: {err}"
+            );
+        }
     }
 
     #[test]

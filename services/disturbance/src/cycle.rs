@@ -45,6 +45,9 @@ pub struct DisturbanceCycle {
     started_ns: u64,
     /// The newest accepted command not yet computed.
     pending: Option<JointCommand>,
+    /// The command of the last successful computation, while its results are the report's
+    /// (for [`DisturbanceCycle::rehearse`]).
+    last_computed: Option<JointCommand>,
     pending_telemetry: Option<WheelTelemetry>,
     last_accept_ns: Option<u64>,
     /// `stamp_ns` of the newest accepted command (`CLOCK_MONOTONIC`, ns).
@@ -100,6 +103,7 @@ impl DisturbanceCycle {
             stale_from_stamp: config.loop_settings.stale_from_stamp,
             started_ns: now_ns,
             pending: None,
+            last_computed: None,
             pending_telemetry: None,
             last_accept_ns: None,
             last_accept_stamp_ns: None,
@@ -251,6 +255,7 @@ impl DisturbanceCycle {
         let ok = evaluate(&self.model, &mut self.ws, state).is_ok() && self.fill_report(cmd);
         self.last_compute_ok = ok;
         if !ok {
+            self.last_computed = None;
             // Counted every time (the event below is rate-limited).
             self.health.commands_failed += 1;
             self.events.push_rate_limited(
@@ -264,7 +269,31 @@ impl DisturbanceCycle {
         self.feedforward_b = *self.ws.wheel_torque_b();
         self.wheel_command.command_sequence = cmd.sequence;
         self.wheel_command.command_stamp_ns = cmd.stamp_ns;
+        self.last_computed = Some(*cmd);
         true
+    }
+
+    /// Runs the last successful computation again, on the same command, into the same
+    /// workspace and report: the same operations on the same inputs, so every value they
+    /// write is the one already there, bit for bit, and no output, counter or event changes.
+    /// A busy-polling loop calls it when idle (`loop.keep_warm_us`), so that the code and data
+    /// of the next real cycle are in the core's caches rather than evicted during the wait
+    /// (BENCHMARKS.md §3b). Does nothing before the first computation or after a failed one.
+    /// Allocation-free.
+    pub fn rehearse(&mut self) {
+        let Some(cmd) = &self.last_computed else {
+            return;
+        };
+        let state = JointState {
+            q: cmd.q(),
+            qd: cmd.qd(),
+            qdd: cmd.qdd(),
+        };
+        // It succeeded on these inputs before, so it succeeds again with the same values.
+        if evaluate(&self.model, &mut self.ws, state).is_ok() {
+            let cmd = *cmd;
+            self.fill_report(&cmd);
+        }
     }
 
     /// Copies the kernel's results into the report; false if any value is not finite (then

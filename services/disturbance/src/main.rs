@@ -31,7 +31,9 @@ struct Args {
     /// Override the loop rate (Hz) of the config.
     #[arg(long)]
     rate: Option<f64>,
-    /// Override the loop mode: timer, on-command or busy-poll.
+    /// Override the loop mode: timer, on-command or busy-poll (spins on the command stream,
+    /// one core; when idle it rehearses the last computation every loop.keep_warm_us, 20 µs
+    /// by default, to keep it in the caches: no output changes).
     #[arg(long)]
     mode: Option<String>,
     /// Override the timer wait: waitset, timerfd or hybrid (sleep, then spin to the deadline).

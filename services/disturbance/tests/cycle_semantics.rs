@@ -325,3 +325,84 @@ fn telemetry_read_between_the_halves_gives_what_step_gives() {
         format!("{:?}", whole.health(now))
     );
 }
+
+/// Everything a cycle publishes or counts, printed (`f64`'s `Debug` is the shortest text that
+/// reads back to the same bits, so equal texts are equal bits, −0.0 included), but the
+/// report's two wall-clock fields, its compute stamp and time.
+fn outputs(cycle: &mut DisturbanceCycle, now_ns: u64) -> String {
+    let health = format!("{:?}", cycle.health(now_ns));
+    let mut report = *cycle.report();
+    report.compute_stamp_ns = 0;
+    report.compute_time_ns = 0;
+    format!(
+        "{report:?} {:?} {:?} {:?} {health}",
+        cycle.wheel_command(),
+        cycle.warnings(),
+        cycle.events(),
+    )
+}
+
+/// `rehearse` between and before the steps (busy-poll's keep-warm) changes nothing that goes
+/// out: the same reports, wheel commands, warnings, events and health as a cycle that never
+/// rehearses, through accepted, rejected, failing and stale commands, on a 7-joint arm with
+/// a null space.
+#[test]
+fn a_rehearsal_changes_no_output_bit_for_bit() {
+    let model = edm_model::builtin::resolve("arm7_large_spacecraft")
+        .unwrap()
+        .model;
+    let n = model.dof();
+    let mut config = ServiceConfig::builtin().unwrap();
+    config.limits.check_velocity = false;
+    let mut plain = DisturbanceCycle::new(model.clone(), &config, 0).unwrap();
+    let mut rehearsed = DisturbanceCycle::new(model, &config, 0).unwrap();
+    rehearsed.rehearse(); // before any command: nothing to rehearse
+    let mut commands: Vec<JointCommand> = (1..40u64)
+        .map(|k| {
+            let t = k as f64 * 1e-2;
+            let q: Vec<f64> = (0..n).map(|j| 0.4 * (t + j as f64).sin()).collect();
+            let qd: Vec<f64> = (0..n).map(|j| 0.2 * (2.0 * t + j as f64).cos()).collect();
+            let qdd: Vec<f64> = (0..n).map(|j| 0.3 * (t - j as f64).sin()).collect();
+            JointCommand::new(k, k * 1_000_000, &q, &qd, &qdd).unwrap()
+        })
+        .collect();
+    // One rejected (out of order), one whose computation overflows (then nothing to rehearse
+    // until the next good one).
+    commands[10].sequence = 3;
+    commands[20].qd[0] = 1e308;
+    let mut now = 0;
+    for (k, c) in commands.iter().enumerate() {
+        now = c.stamp_ns + 50_000;
+        for cycle in [&mut plain, &mut rehearsed] {
+            cycle.offer_command(c, now);
+        }
+        rehearsed.rehearse();
+        plain.step(now);
+        rehearsed.step(now);
+        for _ in 0..3 {
+            rehearsed.rehearse();
+        }
+        assert_eq!(
+            outputs(&mut plain, now),
+            outputs(&mut rehearsed, now),
+            "after command {k}"
+        );
+        plain.clear_events();
+        rehearsed.clear_events();
+    }
+    // Commands stop: stale cycles, the safe output, rehearsals in between.
+    for k in 1..=3u64 {
+        let t = now + k * 60_000_000;
+        rehearsed.rehearse();
+        plain.step(t);
+        rehearsed.step(t);
+        rehearsed.rehearse();
+        assert_eq!(
+            outputs(&mut plain, t),
+            outputs(&mut rehearsed, t),
+            "stale {k}"
+        );
+    }
+    let h = *plain.health(now);
+    assert_eq!((h.commands_accepted, h.commands_failed), (38, 1), "{h:?}");
+}

@@ -1,5 +1,5 @@
 //! The loop's own code performs no allocation per cycle: offer commands and telemetry, step,
-//! read every output — counted by a global allocator. (What the iceoryx2 calls around it
+//! rehearse (busy-poll's keep-warm), read every output — counted by a global allocator. (What the iceoryx2 calls around it
 //! allocate is measured separately: BENCHMARKS.md.)
 #![allow(clippy::unwrap_used)]
 
@@ -45,6 +45,7 @@ fn a_cycle_allocates_nothing_whatever_it_is_fed() {
                 cycle.offer_command(&nan, now);
                 cycle.offer_command(&wrong_dof, now);
                 cycle.offer_command(cmd, now); // duplicate
+                cycle.rehearse(); // busy-poll's keep-warm, between cycles
                 if k % 10 == 0 {
                     cycle.offer_telemetry(&telemetry);
                 }
@@ -61,6 +62,7 @@ fn a_cycle_allocates_nothing_whatever_it_is_fed() {
             // Commands stop: stale cycles with the safe output.
             for k in 0..200u64 {
                 std::hint::black_box(cycle.step(300_000_000 + k * 1_000_000));
+                cycle.rehearse();
                 cycle.clear_events();
             }
         });
