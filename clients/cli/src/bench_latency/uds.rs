@@ -96,7 +96,9 @@ pub(crate) fn report_stamps(bytes: &[u8]) -> anyhow::Result<ReportStamps> {
 }
 
 /// Serves until the commander sends an empty datagram or goes away: each command is offered
-/// to the cycle, the cycle steps, the report goes back.
+/// to the cycle, the cycle steps, the report goes back. In poll mode it keeps the cycle warm
+/// as `edm-disturbance --mode busy-poll` does (the built-in `loop.keep_warm_us`), so the two
+/// transports serve the same loop.
 pub(crate) fn serve(args: UdsServeArgs) -> anyhow::Result<()> {
     let model = crate::load_model(&args.model)?;
     let config = ServiceConfig::builtin()?;
@@ -109,11 +111,14 @@ pub(crate) fn serve(args: UdsServeArgs) -> anyhow::Result<()> {
     let parent = unsafe { libc::getppid() };
     let mut buffer = vec![0u8; COMMAND_BYTES + 64];
     let mut idle = 0u64;
+    let keep_warm_ns = config.loop_settings.keep_warm_ns;
+    let mut last_busy = now_ns();
     loop {
         match socket.recv(&mut buffer) {
             Ok(0) => return Ok(()),
             Ok(n) => {
                 let t0 = now_ns();
+                last_busy = t0;
                 if let Some(c) = command_from(&buffer[..n]) {
                     cycle.offer_command(&c, t0);
                 }
@@ -135,6 +140,11 @@ pub(crate) fn serve(args: UdsServeArgs) -> anyhow::Result<()> {
                     return Ok(());
                 }
                 if args.mode == Mode::Poll {
+                    let now = now_ns();
+                    if keep_warm_ns > 0 && now.saturating_sub(last_busy) > keep_warm_ns {
+                        last_busy = now;
+                        cycle.rehearse();
+                    }
                     std::hint::spin_loop();
                 }
             }
