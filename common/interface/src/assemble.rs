@@ -357,6 +357,7 @@ pub fn interface() -> Result<Interface, InterfaceError> {
         event_min_interval_ns: l.event_min_interval_ns,
         housekeeping_interval_ns: l.housekeeping_interval_ns,
         health_period_ns: l.health_period_ns,
+        keep_warm_ns: l.keep_warm_ns,
     };
     let streams = topics(&ipc);
     let rpcs = vec![

@@ -13,6 +13,9 @@ pub struct Timings {
     pub event_min_interval_ns: u64,
     pub housekeeping_interval_ns: u64,
     pub health_period_ns: u64,
+    /// Busy-poll mode: idle time after which the service rehearses its last computation (ns;
+    /// 0: never).
+    pub keep_warm_ns: u64,
 }
 
 fn ms(ns: u64) -> String {
@@ -238,6 +241,30 @@ pub fn rules(t: &Timings, topics: &[TopicDoc], rpcs: &[RpcDoc], ipc: &Iceoryx2Do
                  After sending a request, notify the listeners named \"{server_listener}\"; \
                  the server answers and notifies your listener only. Servers that poll: \
                  {poll}; the others sleep until notified."
+            ),
+        ),
+        rule(
+            "latency",
+            "For the lowest command → report latency (advice)",
+            format!(
+                "Run edm-disturbance --mode busy-poll on a core of its own: it spins on \
+                 joint_command and computes as soon as a command is there{warm}. On the \
+                 commander's side, on another core: spin on the disturbance_report \
+                 subscriber instead of sleeping on its listener, and loan the next command's \
+                 sample right after each send and write it then (iceoryx2 loan_uninit; keep \
+                 the sample until the next send), so that a send finds its slot loaned and \
+                 in the core's cache. Measured on a 2-vCPU VM: a median of 3–4 µs command → \
+                 report at 1 kHz, against 10–12 µs for the same computation behind a Unix \
+                 datagram socket (BENCHMARKS.md §3b).",
+                warm = if t.keep_warm_ns > 0 {
+                    format!(
+                        "; idle for {} µs, it rehearses its last computation (no output \
+                         changes) so that the next one runs warm (loop.keep_warm_us)",
+                        t.keep_warm_ns as f64 * 1e-3
+                    )
+                } else {
+                    String::new()
+                }
             ),
         ),
         rule(
