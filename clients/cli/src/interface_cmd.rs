@@ -45,6 +45,13 @@ pub(crate) fn run(args: InterfaceArgs) -> anyhow::Result<()> {
             std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
             println!("wrote {}", path.display());
         }
+        // The Python client's module is generated from the JSON by Python itself.
+        println!(
+            "now regenerate the Python client from it: cd {} && PYTHONPATH=clients/python/src \
+             python -m edm_client.generate docs/interface.json (in a virtual environment with \
+             iceoryx2, e.g. the tests' target/venv)",
+            root.display()
+        );
         return Ok(());
     }
     let text = match args.format {
