@@ -20,11 +20,9 @@ warm_us="${6:-20}"
 service_cpu="${pin#*,}"
 . tools/lib/bench-binaries.sh
 bench_binaries edm-disturbance edm
-out=$(mktemp -d)
+. tools/lib/bench-domain.sh
+bench_domain kw
 trap 'rm -rf "$out"' EXIT
-export EDM_IPC_PREFIX="edmkw$$_"
-export EDM_IPC_ROOT="$out/ipc/"
-mkdir -p "$EDM_IPC_ROOT"
 wheels="$(pwd)/configs/wheels/pyramid4.toml"
 for us in 0 "$warm_us"; do
   grep -q '^keep_warm_us = ' configs/disturbance/default.toml \

@@ -16,10 +16,8 @@ rates="${4:-100000 20000 10000 5000 2000 1000}"
 service_cpu="${pin#*,}"
 . tools/lib/bench-binaries.sh
 bench_binaries edm-disturbance edm
-out=$(mktemp -d)
-export EDM_IPC_PREFIX="edmrates$$_"
-export EDM_IPC_ROOT="$out/ipc/"
-mkdir -p "$EDM_IPC_ROOT"
+. tools/lib/bench-domain.sh
+bench_domain rates
 prefix="rates$$"
 taskset -c "$service_cpu" "$bin/edm-disturbance" --prefix "$prefix" --model "$model" \
   --mode busy-poll >"$out/service.log" 2>&1 &

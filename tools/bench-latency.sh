@@ -16,11 +16,9 @@ pin_args=()
 if [ "$pin" != none ]; then pin_args=(--pin "$pin"); fi
 . tools/lib/bench-binaries.sh
 bench_binaries edm-disturbance edm
-out=$(mktemp -d)
+. tools/lib/bench-domain.sh
+bench_domain lat
 trap 'rm -rf "$out"' EXIT
-export EDM_IPC_PREFIX="edmlat$$_"
-export EDM_IPC_ROOT="$out/ipc/"
-mkdir -p "$EDM_IPC_ROOT"
 printf '| mode | rate | transport | received / sent | min / p50 / p90 / p99 / p99.9 / max (µs) | to service / compute / back p50 (µs) |\n|---|---|---|---:|---|---|\n'
 for mode in poll event; do
   for rate in 1000 0; do

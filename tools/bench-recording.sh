@@ -21,11 +21,9 @@ if [ -n "${EDM_BENCH_PIN:-}" ]; then
   pin_svc=(taskset -c "${EDM_BENCH_PIN%%:*}")
   pin_other=(taskset -c "${EDM_BENCH_PIN##*:}")
 fi
-out=$(mktemp -d)
+. tools/lib/bench-domain.sh
+bench_domain rec
 trap 'rm -rf "$out"' EXIT
-export EDM_IPC_PREFIX="edmrec$$_"
-export EDM_IPC_ROOT="$out/ipc/"
-mkdir -p "$EDM_IPC_ROOT"
 
 run() { # rate, label, record (0/1/monitor)
   local rate="$1" label="$2" record="$3" stats="$out/stats-$1-$2.json" rec=""

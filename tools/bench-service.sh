@@ -17,11 +17,9 @@ rt="${4:-0}"
 rates="${5:-1000 10000}"
 . tools/lib/bench-binaries.sh
 bench_binaries edm-disturbance edm
-out=$(mktemp -d)
+. tools/lib/bench-domain.sh
+bench_domain bench
 trap 'rm -rf "$out"' EXIT
-export EDM_IPC_PREFIX="edmbench$$_"
-export EDM_IPC_ROOT="$out/ipc/"
-mkdir -p "$EDM_IPC_ROOT"
 printf '| rate | wait (rt priority) | cycles | slips | exec p50 / p99 / p99.9 / max (µs) | wake late p50 / p99 / p99.9 (µs) | loop CPU | hybrid margin last (µs), spin p50 / p99 (µs) | RSS first / max / last (MiB) |\n'
 printf '|---|---|---:|---:|---|---|---:|---|---|\n'
 for rate in $rates; do

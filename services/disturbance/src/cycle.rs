@@ -48,6 +48,10 @@ pub struct DisturbanceCycle {
     /// The command of the last successful computation, while its results are the report's
     /// (for [`DisturbanceCycle::rehearse`]).
     last_computed: Option<JointCommand>,
+    /// `loop.keep_warm_us` (ns; 0: never), for [`DisturbanceCycle::keep_warm`].
+    keep_warm_ns: u64,
+    /// When the last rehearsal ran (`CLOCK_MONOTONIC`, ns).
+    last_rehearsal_ns: Option<u64>,
     pending_telemetry: Option<WheelTelemetry>,
     last_accept_ns: Option<u64>,
     /// `stamp_ns` of the newest accepted command (`CLOCK_MONOTONIC`, ns).
@@ -104,6 +108,8 @@ impl DisturbanceCycle {
             started_ns: now_ns,
             pending: None,
             last_computed: None,
+            keep_warm_ns: config.loop_settings.keep_warm_ns,
+            last_rehearsal_ns: None,
             pending_telemetry: None,
             last_accept_ns: None,
             last_accept_stamp_ns: None,
@@ -294,6 +300,26 @@ impl DisturbanceCycle {
             let cmd = *cmd;
             self.fill_report(&cmd);
         }
+    }
+
+    /// What a polling loop calls when no command is there, at `now_ns`: rehearses
+    /// ([`DisturbanceCycle::rehearse`]) once `loop.keep_warm_us` has passed since the last
+    /// step and the last rehearsal, and says whether it did. Never with `keep_warm_us = 0`,
+    /// nor before the first successful computation.
+    pub fn keep_warm(&mut self, now_ns: u64) -> bool {
+        let busy = self
+            .last_step_ns
+            .unwrap_or(self.started_ns)
+            .max(self.last_rehearsal_ns.unwrap_or(0));
+        if self.keep_warm_ns == 0
+            || self.last_computed.is_none()
+            || now_ns.saturating_sub(busy) <= self.keep_warm_ns
+        {
+            return false;
+        }
+        self.last_rehearsal_ns = Some(now_ns);
+        self.rehearse();
+        true
     }
 
     /// Copies the kernel's results into the report; false if any value is not finite (then

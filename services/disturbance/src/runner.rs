@@ -528,26 +528,21 @@ fn on_command(
     Ok(())
 }
 
-/// Busy-poll mode: spin on the command stream; compute as soon as one is there. After
-/// `keep_warm_ns` without a command (or since the last rehearsal), rehearse the last
-/// computation, which keeps the next cycle's code and data warm (no output changes).
+/// Busy-poll mode: spin on the command stream; compute as soon as one is there, and keep
+/// the computation warm while none is ([`DisturbanceCycle::keep_warm`]: no output changes).
 fn busy_poll(
     state: &mut Loop<'_>,
     commands: &StreamSubscriber<JointCommand>,
 ) -> Result<(), ServiceError> {
     let mut last_step = now_ns();
     let stale_ns = state.config.loop_settings.stale_timeout_ns;
-    let keep_warm_ns = state.config.loop_settings.keep_warm_ns;
-    let mut last_busy = last_step;
     while !shutdown_requested() {
         let now = now_ns();
         if commands.has_samples()? || now.saturating_sub(last_step) > stale_ns {
             last_step = now;
-            last_busy = now;
             state.run_cycle(commands, 0)?;
-        } else if keep_warm_ns > 0 && now.saturating_sub(last_busy) > keep_warm_ns {
-            last_busy = now;
-            state.cycle.rehearse();
+        } else {
+            state.cycle.keep_warm(now);
         }
         state.housekeeping(commands, now)?;
         std::hint::spin_loop();

@@ -406,3 +406,57 @@ fn a_rehearsal_changes_no_output_bit_for_bit() {
     let h = *plain.health(now);
     assert_eq!((h.commands_accepted, h.commands_failed), (38, 1), "{h:?}");
 }
+
+/// `keep_warm` rehearses only once `loop.keep_warm_us` has passed since the last step and the
+/// last rehearsal, never before a successful computation or with the key at 0.
+#[test]
+fn keep_warm_rehearses_after_the_idle_time_and_not_before() {
+    let (mut cycle, config) = setup();
+    let warm = config.loop_settings.keep_warm_ns;
+    assert_eq!(warm, 20_000, "the built-in 20 µs");
+    assert!(!cycle.keep_warm(1_000_000), "nothing computed yet");
+    let t0 = 1_000_000;
+    cycle.offer_command(&cmd(1), t0);
+    cycle.step(t0);
+    let times = [
+        (t0 + warm / 2, false),
+        (t0 + warm, false),
+        (t0 + warm + 1, true),
+        (t0 + warm + warm / 2, false), // since the rehearsal, not the step
+        (t0 + 2 * warm + 2, true),
+    ];
+    for (now, expected) in times {
+        assert_eq!(
+            cycle.keep_warm(now),
+            expected,
+            "{} ns after the step",
+            now - t0
+        );
+    }
+    // A step (here a cycle without a new command) counts as busy too.
+    let t1 = t0 + 5 * warm;
+    cycle.step(t1);
+    assert!(!cycle.keep_warm(t1 + warm / 2));
+    assert!(cycle.keep_warm(t1 + warm + 1));
+
+    // Off: never.
+    let mut off_config = config.clone();
+    off_config.loop_settings.keep_warm_ns = 0;
+    let model = cycle.model().clone();
+    let mut off = DisturbanceCycle::new(model.clone(), &off_config, 0).unwrap();
+    off.offer_command(&cmd(1), t0);
+    off.step(t0);
+    assert!(!off.keep_warm(t0 + 1_000_000_000));
+
+    // After a failed computation there is nothing to rehearse.
+    let mut failing_config = config;
+    failing_config.limits.check_velocity = false;
+    let mut failing = DisturbanceCycle::new(model, &failing_config, 0).unwrap();
+    failing.offer_command(&cmd(1), t0);
+    failing.step(t0);
+    let overflow =
+        JointCommand::new(2, t0, &[0.3, -0.4, 0.9], &[1e308, 0.0, 0.0], &[0.0; 3]).unwrap();
+    failing.offer_command(&overflow, t0 + 1);
+    assert_eq!(failing.step(t0 + 1).mode, OutputMode::SafeZero);
+    assert!(!failing.keep_warm(t0 + 1_000_000));
+}

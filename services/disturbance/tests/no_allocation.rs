@@ -46,6 +46,7 @@ fn a_cycle_allocates_nothing_whatever_it_is_fed() {
                 cycle.offer_command(&wrong_dof, now);
                 cycle.offer_command(cmd, now); // duplicate
                 cycle.rehearse(); // busy-poll's keep-warm, between cycles
+                cycle.keep_warm(now + 30_000); // its idle-time check, rehearsing
                 if k % 10 == 0 {
                     cycle.offer_telemetry(&telemetry);
                 }

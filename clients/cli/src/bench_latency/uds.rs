@@ -111,14 +111,11 @@ pub(crate) fn serve(args: UdsServeArgs) -> anyhow::Result<()> {
     let parent = unsafe { libc::getppid() };
     let mut buffer = vec![0u8; COMMAND_BYTES + 64];
     let mut idle = 0u64;
-    let keep_warm_ns = config.loop_settings.keep_warm_ns;
-    let mut last_busy = now_ns();
     loop {
         match socket.recv(&mut buffer) {
             Ok(0) => return Ok(()),
             Ok(n) => {
                 let t0 = now_ns();
-                last_busy = t0;
                 if let Some(c) = command_from(&buffer[..n]) {
                     cycle.offer_command(&c, t0);
                 }
@@ -140,11 +137,7 @@ pub(crate) fn serve(args: UdsServeArgs) -> anyhow::Result<()> {
                     return Ok(());
                 }
                 if args.mode == Mode::Poll {
-                    let now = now_ns();
-                    if keep_warm_ns > 0 && now.saturating_sub(last_busy) > keep_warm_ns {
-                        last_busy = now;
-                        cycle.rehearse();
-                    }
+                    cycle.keep_warm(now_ns());
                     std::hint::spin_loop();
                 }
             }
