@@ -110,6 +110,9 @@ pub use stream::{
 };
 pub use waitset::new_waitset;
 
+/// The marker `publish_onto_zeroed` needs: all-zero bytes are a valid value of the type
+/// (bytemuck's unsafe trait; implement it with a `SAFETY` note).
+pub use bytemuck::Zeroable;
 /// iceoryx2 itself, for what this crate does not wrap.
 pub use iceoryx2;
 /// Derive + trait for in-place default construction (needed by `publish_with`).

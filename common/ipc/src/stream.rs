@@ -34,6 +34,8 @@ use core::fmt::Debug;
 use core::mem::MaybeUninit;
 use core::time::Duration;
 
+use bytemuck::Zeroable;
+
 use iceoryx2::port::listener::{Listener, ListenerCreateError, ListenerWaitError};
 use iceoryx2::port::notifier::{Notifier, NotifierCreateError, NotifierNotifyError};
 use iceoryx2::port::publisher::{Publisher, PublisherCreateError};
@@ -398,6 +400,41 @@ impl<T: Debug + ZeroCopySend + 'static> StreamPublisher<T> {
         unsafe { core::ptr::copy_nonoverlapping(value, sample.payload_mut().as_mut_ptr(), 1) };
         // SAFETY: initialised just above.
         let sample = unsafe { sample.assume_init() };
+        let subscribers = sample.send().map_err(PublishError::Send)?;
+        self.wake(subscribers)
+    }
+
+    /// Publishes a value that is mostly zeros by writing only its other parts: `write`
+    /// gets the sample with every byte zero and must write each part of the value that may
+    /// be nonzero. The sample is the one [`StreamPublisher::prepare_next`] loaned and zeroed
+    /// ahead, or without one a fresh loan zeroed here. For a large message whose arrays are
+    /// used only up to a count (the disturbance report: a 7-joint arm uses about 700 of its
+    /// 9 112 bytes): the copy on the publish path shrinks to the used part, and so does the
+    /// data it pulls through this core's cache.
+    ///
+    /// Measured (BENCHMARKS.md §3b): the service's report published this way cut the report
+    /// crossing of the 1 kHz busy-poll latency by a sixth on the development VM.
+    pub fn publish_onto_zeroed<F: FnOnce(&mut T)>(
+        &self,
+        write: F,
+    ) -> Result<Published, PublishError>
+    where
+        T: Zeroable,
+    {
+        let sample = match self.prepared.0.take() {
+            Some(sample) => sample,
+            None => {
+                let mut sample = self.publisher.loan_uninit().map_err(PublishError::Loan)?;
+                // SAFETY: writes the bytes of the one T in the loaned, exclusively owned
+                // payload slot; a byte pattern written into MaybeUninit needs no validity.
+                unsafe { core::ptr::write_bytes(sample.payload_mut().as_mut_ptr(), 0, 1) };
+                sample
+            }
+        };
+        // SAFETY: every byte of the slot is zero (prepare_next or just above), and for a
+        // `Zeroable` T that is a valid value.
+        let mut sample = unsafe { sample.assume_init() };
+        write(sample.payload_mut());
         let subscribers = sample.send().map_err(PublishError::Send)?;
         self.wake(subscribers)
     }

@@ -245,6 +245,55 @@ fn a_prepared_sample_carries_the_next_publish_whichever_it_is() {
     assert!(domain.leftovers().unwrap().is_empty());
 }
 
+/// `publish_onto_zeroed` sends exactly what its closure wrote over zeros, whether the sample
+/// was prepared ahead or loaned then, and into slots that carried other data before.
+#[test]
+fn publish_onto_zeroed_sends_zeros_but_what_it_writes() {
+    let domain = TestDomain::new().unwrap();
+    let (producer, consumer) = nodes(&domain);
+    let mut settings = StreamSettings::latest_value().with_buffer(2);
+    settings.max_subscribers = 2;
+    settings.max_publishers = 1;
+    let topic = "edm/test/onto-zeroed";
+    let publisher = StreamPublisher::<Large>::create(&producer, topic, &settings).unwrap();
+    let subscriber = StreamSubscriber::<Large>::create(&consumer, topic, &settings).unwrap();
+    let dirty = Box::new(Large {
+        seq: 7,
+        data: [5.5; 65536],
+    });
+    // Every slot of the publisher's pool has carried nonzero data.
+    for _ in 0..16 {
+        publisher.publish_ref(&dirty).unwrap();
+        subscriber.take_all(|_| {}).unwrap();
+    }
+    let check = |seq: u64| {
+        let got = subscriber
+            .take_latest_with(|got| {
+                let zeros = got.data.iter().enumerate().all(|(i, &x)| match i {
+                    3 => x == seq as f64,
+                    _ => x == 0.0,
+                });
+                (got.seq, zeros)
+            })
+            .unwrap();
+        assert_eq!(got, Some((seq, true)), "sample {seq}");
+    };
+    for seq in 1..=6 {
+        if seq % 2 == 0 {
+            publisher.prepare_next().unwrap();
+        }
+        publisher
+            .publish_onto_zeroed(|large| {
+                large.seq = seq;
+                large.data[3] = seq as f64;
+            })
+            .unwrap();
+        check(seq);
+        publisher.publish_ref(&dirty).unwrap();
+        subscriber.take_all(|_| {}).unwrap();
+    }
+}
+
 #[test]
 fn waitset_wakes_on_publish_and_reports_a_missed_deadline() {
     let domain = TestDomain::new().unwrap();

@@ -43,11 +43,17 @@ pub struct DisturbanceCycle {
     /// The stale timeout also counts from the newest accepted command's stamp.
     stale_from_stamp: bool,
     started_ns: u64,
-    /// The newest accepted command not yet computed.
-    pending: Option<JointCommand>,
-    /// The command of the last successful computation, while its results are the report's
-    /// (for [`DisturbanceCycle::rehearse`]).
-    last_computed: Option<JointCommand>,
+    /// Two command slots. The newest accepted command waits in one (`pending`) while the
+    /// other may hold the command of the last successful computation (`last_computed`, for
+    /// [`DisturbanceCycle::rehearse`]); a computation turns its slot into `last_computed`, so
+    /// no command is copied on the command → report path but the one copy out of shared
+    /// memory ([`JointCommand::copy_used_into`]: the entries in use only).
+    commands: [JointCommand; 2],
+    /// The slot of the newest accepted command not yet computed.
+    pending: Option<usize>,
+    /// The slot of the command of the last successful computation, while its results are
+    /// the report's.
+    last_computed: Option<usize>,
     /// `loop.keep_warm_us` (ns; 0: never), for [`DisturbanceCycle::keep_warm`].
     keep_warm_ns: u64,
     /// When the last rehearsal ran (`CLOCK_MONOTONIC`, ns).
@@ -106,6 +112,7 @@ impl DisturbanceCycle {
             stale_timeout_ns: config.loop_settings.stale_timeout_ns,
             stale_from_stamp: config.loop_settings.stale_from_stamp,
             started_ns: now_ns,
+            commands: [JointCommand::ZERO; 2],
             pending: None,
             last_computed: None,
             keep_warm_ns: config.loop_settings.keep_warm_ns,
@@ -134,7 +141,13 @@ impl DisturbanceCycle {
     pub fn offer_command(&mut self, cmd: &JointCommand, now_ns: u64) {
         match self.validator.admit(cmd) {
             Ok(()) => {
-                self.pending = Some(*cmd);
+                // Not the slot whose command a rehearsal re-runs.
+                let slot = match self.last_computed {
+                    Some(kept) => 1 - kept,
+                    None => 0,
+                };
+                cmd.copy_used_into(&mut self.commands[slot]);
+                self.pending = Some(slot);
                 self.last_accept_ns = Some(now_ns);
                 self.last_accept_stamp_ns = Some(cmd.stamp_ns);
                 self.health.commands_accepted += 1;
@@ -185,17 +198,17 @@ impl DisturbanceCycle {
         }
 
         let mut report_fresh = false;
-        if let Some(cmd) = self.pending.take() {
+        if let Some(slot) = self.pending.take() {
             // A new command resumes only if it is itself fresh (by receipt and stamp).
             if self.stale && !stale_now {
                 self.stale = false;
                 self.events.push(
                     now_ns,
                     Occurrence::new(EventCode::CommandsResumed, Severity::Info)
-                        .sequence(cmd.sequence),
+                        .sequence(self.commands[slot].sequence),
                 );
             }
-            report_fresh = self.compute(&cmd, now_ns);
+            report_fresh = self.compute(slot, now_ns);
         }
         report_fresh
     }
@@ -249,16 +262,11 @@ impl DisturbanceCycle {
         }
     }
 
-    /// Kernel evaluation and the wheel command for one accepted command. Returns false (and
-    /// leaves the safe output) if the kernel fails or produces a non-finite number.
-    fn compute(&mut self, cmd: &JointCommand, now_ns: u64) -> bool {
+    /// Kernel evaluation and the wheel command for the accepted command in `slot`. Returns
+    /// false (and leaves the safe output) if the kernel fails or produces a non-finite number.
+    fn compute(&mut self, slot: usize, now_ns: u64) -> bool {
         let t0 = edm_os::now_ns();
-        let state = JointState {
-            q: cmd.q(),
-            qd: cmd.qd(),
-            qdd: cmd.qdd(),
-        };
-        let ok = evaluate(&self.model, &mut self.ws, state).is_ok() && self.fill_report(cmd);
+        let ok = self.evaluate_into_report(slot);
         self.last_compute_ok = ok;
         if !ok {
             self.last_computed = None;
@@ -266,17 +274,32 @@ impl DisturbanceCycle {
             self.health.commands_failed += 1;
             self.events.push_rate_limited(
                 now_ns,
-                Occurrence::new(EventCode::ComputeFailed, Severity::Warning).sequence(cmd.sequence),
+                Occurrence::new(EventCode::ComputeFailed, Severity::Warning)
+                    .sequence(self.commands[slot].sequence),
             );
             return false;
         }
         self.report.compute_stamp_ns = edm_os::now_ns();
         self.report.compute_time_ns = self.report.compute_stamp_ns.saturating_sub(t0);
         self.feedforward_b = *self.ws.wheel_torque_b();
+        let cmd = &self.commands[slot];
         self.wheel_command.command_sequence = cmd.sequence;
         self.wheel_command.command_stamp_ns = cmd.stamp_ns;
-        self.last_computed = Some(*cmd);
+        self.last_computed = Some(slot);
         true
+    }
+
+    /// The kernel on the command in `slot`, its results into the report; false if the
+    /// kernel failed or a result is not finite.
+    fn evaluate_into_report(&mut self, slot: usize) -> bool {
+        let cmd = &self.commands[slot];
+        let state = JointState {
+            q: cmd.q(),
+            qd: cmd.qd(),
+            qdd: cmd.qdd(),
+        };
+        let (sequence, stamp_ns) = (cmd.sequence, cmd.stamp_ns);
+        evaluate(&self.model, &mut self.ws, state).is_ok() && self.fill_report(sequence, stamp_ns)
     }
 
     /// Runs the last successful computation again, on the same command, into the same
@@ -287,19 +310,11 @@ impl DisturbanceCycle {
     /// (BENCHMARKS.md §3b). Does nothing before the first computation or after a failed one.
     /// Allocation-free.
     pub fn rehearse(&mut self) {
-        let Some(cmd) = &self.last_computed else {
+        let Some(slot) = self.last_computed else {
             return;
         };
-        let state = JointState {
-            q: cmd.q(),
-            qd: cmd.qd(),
-            qdd: cmd.qdd(),
-        };
         // It succeeded on these inputs before, so it succeeds again with the same values.
-        if evaluate(&self.model, &mut self.ws, state).is_ok() {
-            let cmd = *cmd;
-            self.fill_report(&cmd);
-        }
+        self.evaluate_into_report(slot);
     }
 
     /// What a polling loop calls when no command is there, at `now_ns`: rehearses
@@ -324,12 +339,12 @@ impl DisturbanceCycle {
 
     /// Copies the kernel's results into the report; false if any value is not finite (then
     /// nothing is published from it).
-    fn fill_report(&mut self, cmd: &JointCommand) -> bool {
+    fn fill_report(&mut self, command_sequence: u64, command_stamp_ns: u64) -> bool {
         let ws = &self.ws;
         let n = self.model.dof();
         let r = &mut self.report;
-        r.command_sequence = cmd.sequence;
-        r.command_stamp_ns = cmd.stamp_ns;
+        r.command_sequence = command_sequence;
+        r.command_stamp_ns = command_stamp_ns;
         r.dof = n as u32;
         r.rank = ws.rank() as u32;
         r.nullity = ws.nullity() as u32;

@@ -128,7 +128,16 @@ impl Loop<'_> {
         // The report first: it does not depend on the wheels, and the telemetry read
         // (≈ 0.2 µs even when nothing is queued) stays off the command → report path.
         if cycle.step_report(t0) {
-            self.ports.reports.publish_ref(cycle.report())?;
+            // Only the parts in use (BENCHMARKS.md §3b); a debug build checks that they are
+            // the whole report.
+            let report = cycle.report();
+            self.ports.reports.publish_onto_zeroed(|slot| {
+                report.write_used_onto_zeroed(slot);
+                debug_assert!(
+                    slot == report,
+                    "the report has nonzero entries past its dof"
+                );
+            })?;
         }
         if let Some(t) = self.ports.telemetry.poll_latest()? {
             cycle.offer_telemetry(&t);

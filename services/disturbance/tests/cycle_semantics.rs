@@ -376,7 +376,14 @@ fn a_rehearsal_changes_no_output_bit_for_bit() {
         for cycle in [&mut plain, &mut rehearsed] {
             cycle.offer_command(c, now);
         }
+        // A rehearsal between a new command's arrival and its step re-runs the last
+        // computed command, not the waiting one.
         rehearsed.rehearse();
+        assert_eq!(
+            outputs(&mut plain, now),
+            outputs(&mut rehearsed, now),
+            "rehearsed before command {k}'s step"
+        );
         plain.step(now);
         rehearsed.step(now);
         for _ in 0..3 {
@@ -459,4 +466,42 @@ fn keep_warm_rehearses_after_the_idle_time_and_not_before() {
     failing.offer_command(&overflow, t0 + 1);
     assert_eq!(failing.step(t0 + 1).mode, OutputMode::SafeZero);
     assert!(!failing.keep_warm(t0 + 1_000_000));
+}
+
+/// The service publishes its report by writing only the parts in use onto a zeroed sample
+/// (`DisturbanceReport::write_used_onto_zeroed`): for every built-in model, through random
+/// joint states (and so rank changes where the arm has them) and a command at the zero
+/// configuration, that is the whole report, bit for bit where `==` compares floats.
+#[test]
+fn the_used_parts_of_every_report_are_the_whole_report() {
+    let mut rng = edm_testkit::random::rng(17);
+    for name in edm_model::builtin::names() {
+        let model = edm_model::builtin::resolve(name).unwrap().model;
+        let n = model.dof();
+        let mut config = ServiceConfig::builtin().unwrap();
+        config.limits.check_velocity = false;
+        config.limits.default_acceleration_max = None;
+        let mut cycle = DisturbanceCycle::new(model.clone(), &config, 0).unwrap();
+        let mut computed = 0;
+        for k in 1..=12u64 {
+            let q = if k == 6 {
+                vec![0.0; n]
+            } else {
+                edm_testkit::random::random_q(&model, &mut rng)
+            };
+            let qd = edm_testkit::random::random_vector(n, &mut rng, 0.5);
+            let qdd = edm_testkit::random::random_vector(n, &mut rng, 0.5);
+            let now = k * 1_000_000;
+            cycle.offer_command(&JointCommand::new(k, now, &q, &qd, &qdd).unwrap(), now);
+            if !cycle.step(now).report_fresh {
+                continue;
+            }
+            computed += 1;
+            let report = cycle.report();
+            let mut written = edm_msgs::DisturbanceReport::ZERO;
+            report.write_used_onto_zeroed(&mut written);
+            assert!(written == *report, "{name}, command {k}");
+        }
+        assert_eq!(computed, 12, "{name}: every command computed");
+    }
 }

@@ -37,6 +37,9 @@ pub struct Large {
     pub data: [f64; 65536],
 }
 
+// SAFETY: an integer and floats: all-zero bytes are a valid value.
+unsafe impl edm_ipc::Zeroable for Large {}
+
 /// Env var that turns a re-executed test binary into a child process.
 pub const CHILD_ENV: &str = "EDM_IPC_TEST_CHILD";
 /// Line a child prints once its ports exist.

@@ -57,6 +57,29 @@ impl JointCommand {
         c.qdd[..n].copy_from_slice(qdd);
         Some(c)
     }
+    /// Copies the header and the `dof` used entries of each array into `dst`, and zeroes
+    /// `dst`'s entries that `dst.dof` used beyond them, so that `dst` equals `self` wherever
+    /// either uses an entry and is zero past both (`==` then holds when `self`'s unused
+    /// entries are zero too, as [`JointCommand::new`] leaves them). For a receiver that keeps
+    /// a command taken from shared memory: it reads the cache lines in use (a 7-joint
+    /// command: about 200 of its 792 bytes), not the unused rest of the arrays, which the
+    /// commander's core holds.
+    pub fn copy_used_into(&self, dst: &mut JointCommand) {
+        let n = live(self.dof, J);
+        let stale = live(dst.dof, J).max(n);
+        dst.sequence = self.sequence;
+        dst.stamp_ns = self.stamp_ns;
+        dst.dof = self.dof;
+        dst.reserved = self.reserved;
+        for (d, s) in [
+            (&mut dst.q, &self.q),
+            (&mut dst.qd, &self.qd),
+            (&mut dst.qdd, &self.qdd),
+        ] {
+            d[..n].copy_from_slice(&s[..n]);
+            d[n..stale].fill(0.0);
+        }
+    }
     pub fn q(&self) -> &[f64] {
         &self.q[..live(self.dof, J)]
     }

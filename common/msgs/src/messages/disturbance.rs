@@ -39,6 +39,10 @@ pub struct DisturbanceReport {
     pub wheel_torque_b_nm: [f64; 3],
 }
 
+// SAFETY: every field is an integer, a float or an array of them: all-zero bytes are a valid
+// value (`DisturbanceReport::ZERO`).
+unsafe impl bytemuck::Zeroable for DisturbanceReport {}
+
 impl DisturbanceReport {
     pub const ZERO: DisturbanceReport = DisturbanceReport {
         command_sequence: 0,
@@ -58,6 +62,37 @@ impl DisturbanceReport {
         wheel_momentum_b_nms: [0.0; 3],
         wheel_torque_b_nm: [0.0; 3],
     };
+    /// Writes onto `dst`, whose bytes are all zero, every part of this report that may be
+    /// nonzero: the header, the first `dof` entries of each `Z2` row and of the first `dof`
+    /// null-basis rows, the singular values and the wheel terms. Then `dst == self` for any
+    /// report whose entries past `dof` are zero, as the service leaves them (it writes only
+    /// those entries; the tests check the equality for its reports). With
+    /// `StreamPublisher::publish_onto_zeroed`: the publish copies what a 7-joint arm uses,
+    /// about 700 of the 9 112 bytes.
+    pub fn write_used_onto_zeroed(&self, dst: &mut DisturbanceReport) {
+        let n = live(self.dof, J);
+        dst.command_sequence = self.command_sequence;
+        dst.command_stamp_ns = self.command_stamp_ns;
+        dst.compute_stamp_ns = self.compute_stamp_ns;
+        dst.compute_time_ns = self.compute_time_ns;
+        dst.dof = self.dof;
+        dst.rank = self.rank;
+        dst.nullity = self.nullity;
+        dst.output_mode = self.output_mode;
+        dst.reserved = self.reserved;
+        for (d, s) in dst.z2.iter_mut().zip(&self.z2) {
+            d[..n].copy_from_slice(&s[..n]);
+        }
+        dst.singular_values = self.singular_values;
+        dst.sigma_max = self.sigma_max;
+        for (d, s) in dst.null_basis[..n].iter_mut().zip(&self.null_basis[..n]) {
+            d[..n].copy_from_slice(&s[..n]);
+        }
+        dst.omega_b_rad_s = self.omega_b_rad_s;
+        dst.wheel_momentum_b_nms = self.wheel_momentum_b_nms;
+        dst.wheel_torque_b_nm = self.wheel_torque_b_nm;
+    }
+
     /// Row `axis` of `Z2` (x, y, z = 0, 1, 2).
     pub fn z2_row(&self, axis: usize) -> &[f64] {
         &self.z2[axis.min(2)][..live(self.dof, J)]

@@ -124,3 +124,55 @@ fn corrupt_counts_are_clamped_not_trusted() {
     assert!(JointCommand::new(0, 0, &[0.0; J + 1], &[0.0; J + 1], &[0.0; J + 1]).is_none());
     assert!(JointCommand::new(0, 0, &[0.0; 3], &[0.0; 2], &[0.0; 3]).is_none());
 }
+
+/// `copy_used_into` gives the command itself, and clears what a longer command left behind.
+#[test]
+fn copying_the_used_entries_of_a_command_gives_the_command() {
+    let long = JointCommand::new(1, 10, &[1.0; 9], &[2.0; 9], &[3.0; 9]).unwrap();
+    let short = JointCommand::new(2, 20, &[-1.0; 4], &[-2.0; 4], &[-3.0; 4]).unwrap();
+    let mut kept = JointCommand::ZERO;
+    long.copy_used_into(&mut kept);
+    assert_eq!(kept, long);
+    short.copy_used_into(&mut kept);
+    assert_eq!(kept, short);
+    // A count past the capacity copies the capacity, as the accessors read it.
+    let mut corrupt = long;
+    corrupt.dof = u32::MAX;
+    corrupt.copy_used_into(&mut kept);
+    assert_eq!(kept, corrupt);
+}
+
+/// `write_used_onto_zeroed` gives the report itself when its entries past `dof` are zero.
+#[test]
+fn writing_the_used_parts_of_a_report_onto_zeros_gives_the_report() {
+    let mut report = DisturbanceReport::ZERO;
+    report.command_sequence = 5;
+    report.compute_time_ns = 900;
+    report.dof = 7;
+    report.rank = 3;
+    report.nullity = 4;
+    report.output_mode = 1;
+    for (axis, row) in report.z2.iter_mut().enumerate() {
+        for (j, x) in row[..7].iter_mut().enumerate() {
+            *x = (axis * 10 + j) as f64 + 0.5;
+        }
+    }
+    for (k, row) in report.null_basis[..7].iter_mut().enumerate() {
+        for (j, x) in row[..7].iter_mut().enumerate() {
+            *x = -((k * 10 + j) as f64) - 0.25;
+        }
+    }
+    report.singular_values = [3.0, 2.0, 1.0];
+    report.sigma_max = 3.0;
+    report.omega_b_rad_s = [0.1, 0.2, 0.3];
+    report.wheel_momentum_b_nms = [0.4, 0.5, 0.6];
+    report.wheel_torque_b_nm = [0.7, 0.8, 0.9];
+    let mut written = DisturbanceReport::ZERO;
+    report.write_used_onto_zeroed(&mut written);
+    assert_eq!(written, report);
+    // An entry past dof is not part of what is written.
+    report.null_basis[7][0] = 1.0;
+    let mut written = DisturbanceReport::ZERO;
+    report.write_used_onto_zeroed(&mut written);
+    assert_ne!(written, report);
+}
