@@ -16,6 +16,7 @@ use edm_ipc::{
     CallbackProgression, IpcNode, IpcSettings, PlacementDefault, StreamPublisher, StreamSettings,
     StreamSubscriber, ZeroCopySend, new_waitset,
 };
+use edm_msgs::DisturbanceReport;
 use edm_os::{PeriodicTimer, now_ns, sleep_until_ns};
 
 // ---------------------------------------------------------------- allocation counting
@@ -367,6 +368,44 @@ fn calls(settings: &IpcSettings, rows: &mut Vec<Row>) -> Result<(), Box<dyn Erro
         || {
             seq += 1;
             let _ = publisher.publish(Small::new(seq));
+        },
+    ));
+
+    // The disturbance report (9 112 bytes, sized for 32 joints), a 7-joint arm's: all of it
+    // copied, or only its used parts written onto the prepared, zeroed sample.
+    let mut report = DisturbanceReport::ZERO;
+    report.dof = 7;
+    report.nullity = 4;
+    for row in report.z2.iter_mut() {
+        row[..7].fill(0.25);
+    }
+    for row in report.null_basis[..7].iter_mut() {
+        row[..7].fill(-0.5);
+    }
+    let report_pub =
+        StreamPublisher::<DisturbanceReport>::create(&producer, "edm/bench/report", &stream)?;
+    let report_sub =
+        StreamSubscriber::<DisturbanceReport>::create(&consumer, "edm/bench/report", &stream)?;
+    rows.push(measure(
+        "edm publish_ref after prepare_next, the 9 112-byte disturbance report, consumer polls",
+        N,
+        || {
+            let _ = report_sub.poll_all(|_| {});
+            let _ = report_pub.prepare_next();
+        },
+        || {
+            let _ = report_pub.publish_ref(&report);
+        },
+    ));
+    rows.push(measure(
+        "edm publish_onto_zeroed after prepare_next, the same report's 7-joint used parts",
+        N,
+        || {
+            let _ = report_sub.poll_all(|_| {});
+            let _ = report_pub.prepare_next();
+        },
+        || {
+            let _ = report_pub.publish_onto_zeroed(|slot| report.write_used_onto_zeroed(slot));
         },
     ));
 
