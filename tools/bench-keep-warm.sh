@@ -21,6 +21,7 @@ service_cpu="${pin#*,}"
 . tools/lib/bench-binaries.sh
 bench_binaries edm-disturbance edm
 . tools/lib/bench-domain.sh
+. tools/lib/bench-busy-poll.sh
 bench_domain kw
 trap 'rm -rf "$out"' EXIT
 wheels="$(pwd)/configs/wheels/pyramid4.toml"
@@ -37,16 +38,8 @@ for pair in $(seq 1 "$pairs"); do
   if [ $((pair % 2)) = 0 ]; then order=("$warm_us" 0); fi
   for us in "${order[@]}"; do
     prefix="kw$$p${pair}u$us"
-    taskset -c "$service_cpu" "$bin/edm-disturbance" --prefix "$prefix" --model "$model" \
-      --mode busy-poll --config "$out/keep-warm-$us.toml" --stats-json "$out/stats.json" \
-      >"$out/service.log" 2>&1 &
-    service=$!
-    sleep 1.5
-    "$bin/edm" bench latency --transport iceoryx2 --prefix "$prefix" --mode poll --rate "$rate" \
-      --pin "$pin" --samples "$samples" --warmup $((samples / 50 + 10)) --format json \
-      >"$out/lat.json" || { kill -INT "$service"; wait "$service" || true; cat "$out/service.log" >&2; exit 1; }
-    kill -INT "$service"
-    wait "$service" || { cat "$out/service.log" >&2; exit 1; }
+    busy_poll_latency "$bin/edm-disturbance" "$prefix" "$rate" "$samples" "$out/lat.json" \
+      --config "$out/keep-warm-$us.toml" --stats-json "$out/stats.json"
     python3 - "$out/lat.json" "$out/stats.json" "$pair" "$us" >>"$out/rows.tsv" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["iceoryx2"]

@@ -25,6 +25,7 @@ service_cpu="${pin#*,}"
 . tools/lib/bench-binaries.sh
 bench_binaries edm-disturbance edm
 . tools/lib/bench-domain.sh
+. tools/lib/bench-busy-poll.sh
 bench_domain ab
 trap 'rm -rf "$out"' EXIT
 profile=release
@@ -58,15 +59,7 @@ for pair in $(seq 1 "$pairs"); do
   if [ $((pair % 2)) = 0 ]; then order=(B A); fi
   for build in "${order[@]}"; do
     prefix="ab$$p${pair}$build"
-    taskset -c "$service_cpu" "$out/service-$build" --prefix "$prefix" --model "$model" \
-      --mode busy-poll >"$out/service.log" 2>&1 &
-    service=$!
-    sleep 1.5
-    "$bin/edm" bench latency --transport iceoryx2 --prefix "$prefix" --mode poll --rate "$rate" \
-      --pin "$pin" --samples "$samples" --warmup $((samples / 50 + 10)) --format json \
-      >"$out/lat.json" || { kill -INT "$service"; wait "$service" || true; cat "$out/service.log" >&2; exit 1; }
-    kill -INT "$service"
-    wait "$service" || { cat "$out/service.log" >&2; exit 1; }
+    busy_poll_latency "$out/service-$build" "$prefix" "$rate" "$samples" "$out/lat.json"
     python3 - "$out/lat.json" "$pair" "$build" >>"$out/rows.tsv" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["iceoryx2"]
