@@ -1,5 +1,6 @@
 //! `edm bench kernel`: the kernel's entry points timed in-process; `edm bench latency`
-//! (in [`crate::bench_latency`]): a running service measured over shared memory.
+//! (in [`crate::bench_latency`]): a running service measured over shared memory;
+//! `edm bench stalls` (in [`crate::bench_stalls`]): the machine's own stalls of a CPU.
 
 use std::time::Instant;
 
@@ -37,6 +38,12 @@ pub(crate) enum BenchCommand {
     /// iceoryx2, and the same cycle behind a Unix datagram socket in a child process), one
     /// after the other, and prints the ratio per percentile.
     Latency(crate::bench_latency::LatencyArgs),
+    /// How often and how long this machine takes a CPU away from a thread that wants all of
+    /// it (the hypervisor's steal, interrupts): spins on `--cpu` reading the clock and
+    /// records every gap, with /proc/stat's steal time meanwhile. Each gap is time no loop
+    /// on that CPU can use, so it states the fewest slips a loop at each `--rate` would
+    /// have counted there, whatever its wait (compare `tools/bench-service.sh`'s slips).
+    Stalls(crate::bench_stalls::StallArgs),
     /// The socket baseline's server (started by `edm bench latency`).
     #[command(hide = true)]
     UdsServe(crate::bench_latency::uds::UdsServeArgs),
@@ -60,6 +67,7 @@ pub(crate) fn run(command: BenchCommand) -> anyhow::Result<()> {
     match command {
         BenchCommand::Kernel(a) => kernel(&a),
         BenchCommand::Latency(a) => crate::bench_latency::run(a),
+        BenchCommand::Stalls(a) => crate::bench_stalls::run(a),
         BenchCommand::UdsServe(a) => crate::bench_latency::uds::serve(a),
     }
 }

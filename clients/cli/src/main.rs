@@ -2,6 +2,7 @@
 
 mod bench_cmd;
 mod bench_latency;
+mod bench_stalls;
 mod cleanup_cmd;
 mod command_cmd;
 mod demo_cmd;

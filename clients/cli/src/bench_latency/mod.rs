@@ -31,7 +31,8 @@ use hdrhistogram::Histogram;
 
 use crate::Format;
 use crate::ipc_args::PipelineArgs;
-use children::{Service, pin_current, sibling};
+pub(crate) use children::pin_current;
+use children::{Service, sibling};
 use link::{IceoryxLink, Link, UdsLink};
 
 /// Which transport(s) to measure.
