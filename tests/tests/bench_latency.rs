@@ -81,6 +81,8 @@ fn both_transports_answer_every_command_and_report_the_documented_shape() {
                 assert!(part_min <= total_max * 1.001, "{t} {part}: {s}");
             }
         }
+        // Back to back nothing paces, so nothing is split by the pacer's stalls.
+        assert!(v["iceoryx2"]["pacing"].is_null(), "{v}");
         let r = &v["ratio_uds_over_iceoryx2"];
         let p50 = v["uds"]["latency_us"]["p50"].as_f64().unwrap()
             / v["iceoryx2"]["latency_us"]["p50"].as_f64().unwrap();
@@ -88,6 +90,69 @@ fn both_transports_answer_every_command_and_report_the_documented_shape() {
     }
     // Both services were stopped and nothing stays in the domain.
     assert!(p.leftovers().shm.is_empty(), "{:?}", p.leftovers().shm);
+}
+
+#[test]
+fn a_spinning_pacer_splits_every_sample_by_whether_its_cpu_stalled_before_the_send() {
+    let p = Pipeline::new("latency-pacing");
+    let out = edm(
+        &p,
+        &[
+            "bench",
+            "latency",
+            "--transport",
+            "uds",
+            "--mode",
+            "poll",
+            "--pin",
+            "0,1",
+            "--rate",
+            "2000",
+            "--samples",
+            "400",
+            "--warmup",
+            "20",
+            "--model",
+            "table2_three_link",
+            "--format",
+            "json",
+            "--timeout-ms",
+            "20000",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s = &v["uds"];
+    assert_eq!(s["received"], 400, "{s}");
+    let pacing = &s["pacing"];
+    assert_eq!(pacing["stall_threshold_us"].as_f64(), Some(5.0), "{s}");
+    let (after, clean) = (&pacing["after_stall"], &pacing["clean"]);
+    let count = |c: &Value| c["samples"].as_u64().unwrap();
+    // Every received sample is in exactly one class.
+    assert_eq!(count(after) + count(clean), 400, "{pacing}");
+    for c in [after, clean] {
+        if count(c) > 0 {
+            ordered(&c["latency_us"]);
+            ordered(&c["to_service_us"]);
+            // A class's samples are samples of the whole (the histograms' 3 digits).
+            let (lo, hi) = (
+                c["latency_us"]["min"].as_f64().unwrap(),
+                c["latency_us"]["max"].as_f64().unwrap(),
+            );
+            assert!(
+                lo >= s["latency_us"]["min"].as_f64().unwrap() * 0.999,
+                "{s}"
+            );
+            assert!(
+                hi <= s["latency_us"]["max"].as_f64().unwrap() * 1.001,
+                "{s}"
+            );
+        }
+    }
 }
 
 #[test]

@@ -157,6 +157,19 @@ fn offline_commands_print_the_documented_keys_and_the_map_files_hold_the_kernels
     ]);
     check(&schema, &mut used, "bench-kernel", &v);
     assert_eq!(v["iterations"], 20);
+    let v = edm_json(&[
+        "bench",
+        "stalls",
+        "--seconds",
+        "0.05",
+        "--rate",
+        "1000,10000",
+        "--format",
+        "json",
+    ]);
+    check(&schema, &mut used, "bench-stalls", &v);
+    assert_eq!(v["rates"].as_array().unwrap().len(), 2);
+    assert_eq!(v["over"].as_array().unwrap().len(), 3);
 
     let tmp = std::env::temp_dir().join(format!("edm-cli-json-{}", std::process::id()));
     let (two, three) = (tmp.join("map2"), tmp.join("map3"));
@@ -217,9 +230,16 @@ fn offline_commands_print_the_documented_keys_and_the_map_files_hold_the_kernels
         &read_json(&three.join("map.json")),
     );
     std::fs::remove_dir_all(&tmp).unwrap();
-    let offline: BTreeSet<String> = ["model-check", "z2", "bench-kernel", "map-2", "map-3"]
-        .map(String::from)
-        .into();
+    let offline: BTreeSet<String> = [
+        "model-check",
+        "z2",
+        "bench-kernel",
+        "bench-stalls",
+        "map-2",
+        "map-3",
+    ]
+    .map(String::from)
+    .into();
     assert_eq!(used, offline);
 }
 
@@ -430,9 +450,16 @@ fn pipeline_commands_print_the_documented_keys_and_every_process_stops_on_sigint
     assert!(left.is_empty(), "left after SIGINT: {left:?}");
 
     let documented: BTreeSet<String> = schema.keys().cloned().collect();
-    let offline: BTreeSet<String> = ["model-check", "z2", "bench-kernel", "map-2", "map-3"]
-        .map(String::from)
-        .into();
+    let offline: BTreeSet<String> = [
+        "model-check",
+        "z2",
+        "bench-kernel",
+        "bench-stalls",
+        "map-2",
+        "map-3",
+    ]
+    .map(String::from)
+    .into();
     let not_run: Vec<&String> = documented
         .difference(&used)
         .filter(|id| !offline.contains(*id))

@@ -41,8 +41,10 @@ pub(crate) enum BenchCommand {
     /// How often and how long this machine takes a CPU away from a thread that wants all of
     /// it (the hypervisor's steal, interrupts): spins on `--cpu` reading the clock and
     /// records every gap, with /proc/stat's steal time meanwhile. Each gap is time no loop
-    /// on that CPU can use, so it states the fewest slips a loop at each `--rate` would
-    /// have counted there, whatever its wait (compare `tools/bench-service.sh`'s slips).
+    /// on that CPU can use, so it states the fewest slips a loop at each `--rate` that keeps
+    /// the CPU busy would have counted there (compare `tools/bench-service.sh`'s slips; a
+    /// loop that sleeps also waits for the host to give its halted vCPU back, which this
+    /// cannot see).
     Stalls(crate::bench_stalls::StallArgs),
     /// The socket baseline's server (started by `edm bench latency`).
     #[command(hide = true)]

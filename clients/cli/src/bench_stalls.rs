@@ -6,8 +6,11 @@
 //! ≈ 20–40 ns apart; a longer gap is time the thread did not run: the hypervisor running
 //! another guest on this vCPU (steal), an interrupt or softirq of this guest, or (at the
 //! ordinary scheduler) another thread of this guest. Nothing the loop does can recover such
-//! time, so each gap sets a floor under the slips a loop at rate `f` counts on that CPU,
-//! whatever its wait and however short its computation ([`SlipFloor`]).
+//! time, so each gap sets a floor under the slips a loop at rate `f` counts on that CPU
+//! while it keeps the CPU busy (busy-poll, the hybrid wait's spin, its computation),
+//! however short its computation ([`SlipFloor`]). A loop that sleeps is not stalled while
+//! its vCPU is halted, but then waits for the host to give the vCPU back: the meter cannot
+//! see that delay, so for a sleeping loop the floor is the busy part's only.
 
 use anyhow::Context;
 use clap::Args;
@@ -50,7 +53,8 @@ const THRESHOLDS_NS: [u64; 3] = [10_000, 100_000, 1_000_000];
 /// The longest stalls listed with the time they began.
 const LONGEST_KEPT: usize = 8;
 
-/// The fewest slips a loop with period `period_ns` on the stalled CPU must count.
+/// The fewest slips a loop with period `period_ns` must count if it keeps the stalled CPU
+/// busy through the stalls.
 ///
 /// A loop counts `k − 1` slips when its wait returns `k` grid points after the last one it
 /// served (the timerfd and hybrid waits of `edm_os`). A stall of `g` ns spans at least
@@ -219,6 +223,7 @@ pub(crate) fn run(args: StallArgs) -> anyhow::Result<()> {
         }
         let floors = rate.iter().map(|&r| SlipFloor::new(r)).collect();
         let before = read_cpu_times_ms(cpu);
+        eprintln!("edm bench stalls: spinning on CPU {cpu} for {seconds} s");
         let spin = spin((seconds * 1e9) as u64, floors)?;
         let accounted = before
             .zip(read_cpu_times_ms(cpu))
@@ -284,8 +289,8 @@ fn print_report(
                     "clocksource": clocksource, "reads": spin.reads,
                     "read_ns_mean": spin.wall_ns as f64 / spin.reads.max(1) as f64,
                     "cpu_time_fraction": spin.cpu_ns as f64 / spin.wall_ns.max(1) as f64,
-                    "stalls_us": {"count": h.len(), "p50": q(0.5), "p99": q(0.99),
-                                  "p999": q(0.999), "max": us(h.max())},
+                    "stalls_us": {"count": h.len(), "p50": q(0.5), "p90": q(0.9),
+                                  "p99": q(0.99), "p999": q(0.999), "max": us(h.max())},
                     "over": over, "longest": longest,
                     "steal_ms": accounted.map(|a| a.0), "irq_ms": accounted.map(|a| a.1),
                     "rates": rates,
@@ -338,8 +343,8 @@ fn print_report(
             }
             for f in &spin.floors {
                 println!(
-                    "  a {} Hz loop on this CPU would have slipped at least {} times \
-                     ({:.4} % of {:.0} periods), whatever its wait",
+                    "  a {} Hz loop keeping this CPU busy would have slipped at least {} \
+                     times ({:.4} % of {:.0} periods), however short its computation",
                     f.rate_hz,
                     f.slips,
                     100.0 * f.slips as f64 / periods(f),

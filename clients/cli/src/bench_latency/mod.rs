@@ -102,6 +102,10 @@ pub(crate) struct LatencyArgs {
     format: Format,
 }
 
+/// A gap in the spinning commander's clock reads at least this long (ns) is a stall of its
+/// CPU (the host's or an interrupt): reads are ≈ 35 ns apart otherwise (`edm bench stalls`).
+pub(crate) const PACING_STALL_NS: u64 = 5_000;
+
 /// What one transport measured (ns histograms).
 #[derive(Debug)]
 pub(crate) struct Measured {
@@ -111,6 +115,18 @@ pub(crate) struct Measured {
     pub to_service: Histogram<u64>,
     pub compute: Histogram<u64>,
     pub back: Histogram<u64>,
+    /// With a spinning pacer: the totals of the samples sent after the commander's CPU was
+    /// stalled (a gap of [`PACING_STALL_NS`] or more) while it paced, and of the others.
+    pub pacing: Option<PacingSplit>,
+}
+
+/// The samples of a spinning pacer, split by whether its CPU stalled before the send.
+#[derive(Debug)]
+pub(crate) struct PacingSplit {
+    pub after_stall: Histogram<u64>,
+    pub to_service_after_stall: Histogram<u64>,
+    pub clean: Histogram<u64>,
+    pub to_service_clean: Histogram<u64>,
 }
 
 impl Measured {
@@ -123,7 +139,19 @@ impl Measured {
             to_service: h()?,
             compute: h()?,
             back: h()?,
+            pacing: None,
         })
+    }
+
+    fn with_pacing_split(mut self) -> anyhow::Result<Measured> {
+        let h = || Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3);
+        self.pacing = Some(PacingSplit {
+            after_stall: h()?,
+            to_service_after_stall: h()?,
+            clean: h()?,
+            to_service_clean: h()?,
+        });
+        Ok(self)
     }
 }
 
@@ -375,10 +403,15 @@ fn drive(
     commands: &[JointCommand],
     args: &LatencyArgs,
 ) -> anyhow::Result<Measured> {
-    let mut m = Measured::new()?;
     let mut pacer = Pacer::new(args)?;
+    let mut m = match pacer {
+        Pacer::Spin { .. } => Measured::new()?.with_pacing_split()?,
+        _ => Measured::new()?,
+    };
     let timeout_ns = (args.timeout_ms * 1e6) as u64;
     let mut sequence = 0u64;
+    // The longest gap in the pacer's clock reads before this send (ns; 0 unless it spins).
+    let mut paced_gap_ns = 0u64;
     for i in 0..args.warmup + args.samples {
         if shutdown_requested() {
             break;
@@ -402,9 +435,19 @@ fn drive(
             m.compute.saturating_record(r.compute_time_ns.max(1));
             m.back
                 .saturating_record(held.saturating_sub(r.compute_stamp_ns).max(1));
+            if let Some(split) = &mut m.pacing {
+                let to_service = started.saturating_sub(command.stamp_ns).max(1);
+                let (all, to) = if paced_gap_ns >= PACING_STALL_NS {
+                    (&mut split.after_stall, &mut split.to_service_after_stall)
+                } else {
+                    (&mut split.clean, &mut split.to_service_clean)
+                };
+                all.saturating_record(total.max(1));
+                to.saturating_record(to_service);
+            }
         }
         link.prepare_next()?;
-        pacer.wait()?;
+        paced_gap_ns = pacer.wait()?;
     }
     Ok(m)
 }
@@ -436,8 +479,11 @@ impl Pacer {
         })
     }
 
-    /// Returns at the next tick (a tick already past: at once, and the grid moves on).
-    fn wait(&mut self) -> anyhow::Result<()> {
+    /// Returns at the next tick (a tick already past: at once, and the grid moves on), with
+    /// the longest gap (ns) between two of its clock reads when it spins (0 otherwise): a
+    /// stall of the commander's CPU just before the send.
+    fn wait(&mut self) -> anyhow::Result<u64> {
+        let mut longest_gap = 0;
         match self {
             Pacer::BackToBack => {}
             Pacer::Sleep(timer) => match timer.wait() {
@@ -445,16 +491,31 @@ impl Pacer {
                 Err(e) => return Err(e.into()),
             },
             Pacer::Spin { period_ns, next_ns } => {
-                let mut now = now_ns();
-                while now < *next_ns && !shutdown_requested() {
-                    std::hint::spin_loop();
-                    now = now_ns();
-                }
+                let (now, gap) = spin_until(*next_ns, now_ns, shutdown_requested);
+                longest_gap = gap;
                 *next_ns = tick_after(*next_ns, *period_ns, now);
             }
         }
-        Ok(())
+        Ok(longest_gap)
     }
+}
+
+/// Spins on `clock` until it reads `deadline_ns` or later (or `stop` says so); returns the
+/// last reading and the longest gap between two consecutive readings (ns).
+fn spin_until(
+    deadline_ns: u64,
+    mut clock: impl FnMut() -> u64,
+    stop: impl Fn() -> bool,
+) -> (u64, u64) {
+    let mut now = clock();
+    let mut longest_gap = 0;
+    while now < deadline_ns && !stop() {
+        std::hint::spin_loop();
+        let read = clock();
+        longest_gap = longest_gap.max(read.saturating_sub(now));
+        now = read;
+    }
+    (now, longest_gap)
 }
 
 /// The tick after `tick` on its grid of `period_ns`: the next one, or — when `now_ns` is
@@ -471,7 +532,23 @@ fn tick_after(tick: u64, period_ns: u64, now_ns: u64) -> u64 {
 
 #[cfg(test)]
 mod tests {
-    use super::tick_after;
+    use super::{spin_until, tick_after};
+
+    #[test]
+    fn the_spinning_pacer_reports_its_longest_gap_between_clock_reads() {
+        let readings = [100, 135, 170, 10_170, 10_205, 12_000, 12_040];
+        let mut it = readings.iter().copied();
+        let (now, gap) = spin_until(12_000, || it.next().unwrap(), || false);
+        assert_eq!((now, gap), (12_000, 10_000));
+        let mut it = readings.iter().copied();
+        assert_eq!(spin_until(150, || it.next().unwrap(), || false), (170, 35));
+        // Already past: no spin, no gap.
+        let mut it = readings.iter().copied();
+        assert_eq!(spin_until(50, || it.next().unwrap(), || false), (100, 0));
+        // Asked to stop: returns at once.
+        let mut it = readings.iter().copied();
+        assert_eq!(spin_until(12_000, || it.next().unwrap(), || true), (100, 0));
+    }
 
     #[test]
     fn a_late_commander_skips_to_the_next_tick_after_now_on_the_same_grid() {

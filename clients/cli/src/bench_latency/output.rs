@@ -5,7 +5,7 @@
 use hdrhistogram::Histogram;
 use serde_json::{Value, json};
 
-use super::{LatencyArgs, Measured, Transport};
+use super::{LatencyArgs, Measured, PACING_STALL_NS, PacingSplit, Transport};
 use crate::Format;
 
 const LEVELS: [(&str, f64); 4] = [("p50", 0.5), ("p90", 0.9), ("p99", 0.99), ("p999", 0.999)];
@@ -41,6 +41,24 @@ fn transport_json(m: &Measured) -> Value {
             "compute": percentiles_us(&m.compute),
             "back": percentiles_us(&m.back),
         },
+        "pacing": m.pacing.as_ref().map(pacing_json),
+    })
+}
+
+/// The spinning pacer's split: the samples sent after a stall of the commander's CPU and
+/// the others, each with its count, latency and time to the service.
+fn pacing_json(p: &PacingSplit) -> Value {
+    let class = |all: &Histogram<u64>, to: &Histogram<u64>| {
+        json!({
+            "samples": all.len(),
+            "latency_us": percentiles_us(all),
+            "to_service_us": percentiles_us(to),
+        })
+    };
+    json!({
+        "stall_threshold_us": PACING_STALL_NS as f64 / 1000.0,
+        "after_stall": class(&p.after_stall, &p.to_service_after_stall),
+        "clean": class(&p.clean, &p.to_service_clean),
     })
 }
 
@@ -115,6 +133,16 @@ fn print_text(doc: &Value, results: &[(Transport, Measured)]) {
         );
         for part in ["to_service", "compute", "back"] {
             println!("{}", row(&format!("  {part}"), &v["parts_us"][part]));
+        }
+        let pacing = &v["pacing"];
+        for (class, label) in [("clean", "no stall"), ("after_stall", "after a stall")] {
+            if pacing.is_object() {
+                let c = &pacing[class];
+                println!(
+                    "{}",
+                    row(&format!("  {label} ({})", c["samples"]), &c["latency_us"])
+                );
+            }
         }
     }
     if let Some(r) = doc.get("ratio_uds_over_iceoryx2") {
