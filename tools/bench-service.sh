@@ -2,7 +2,9 @@
 # Runs edm-disturbance (release build) for DURATION seconds at 1 kHz and at 10 kHz with each
 # loop wait, each time with a commander streaming at the same rate, and prints the slip
 # counts, the execution-time and wake-up distributions, the loop thread's CPU use and the
-# resident memory from the service's --stats-json, and the hypervisor's steal time on each
+# resident memory from the service's --stats-json (with the hybrid wait: its slips by where
+# the loop lost the time — its cycle overran, the sleep woke late, or it stalled while it
+# spun), and the hypervisor's steal time on each
 # CPU during the run (/proc/stat: time a vCPU wanted to run and was not given the host's
 # CPU; a slip that coincides with steal is the host's, not the loop's) — one table, one run.
 # Usage: tools/bench-service.sh [DURATION_S] [MODEL] [WAITS] [RT_PRIORITY] [RATES]
@@ -26,8 +28,8 @@ trap 'rm -rf "$out"' EXIT
 steal_ms() {
   awk -v hz="$(getconf CLK_TCK)" '/^cpu[0-9]/ { printf "%s%d", sep, $9 * 1000 / hz; sep = " " }' /proc/stat
 }
-printf '| rate | wait (rt priority) | cycles | slips | exec p50 / p99 / p99.9 / max (µs) | wake late p50 / p99 / p99.9 (µs) | loop CPU | hybrid margin last (µs), spin p50 / p99 (µs) | RSS first / max / last (MiB) | steal per CPU (ms) |\n'
-printf '|---|---|---:|---:|---|---|---:|---|---|---|\n'
+printf '| rate | wait (rt priority) | cycles | slips | hybrid slips: overran / woke late / stalled in spin | exec p50 / p99 / p99.9 / max (µs) | wake late p50 / p99 / p99.9 (µs) | loop CPU | hybrid margin last (µs), spin p50 / p99 (µs) | RSS first / max / last (MiB) | steal per CPU (ms) |\n'
+printf '|---|---|---:|---:|---|---|---|---:|---|---|---|\n'
 for rate in $rates; do
   for wait in $waits; do
     stats="$out/stats-$rate-$wait.json"
@@ -46,10 +48,11 @@ us = lambda x: f"{x/1000:.1f}"
 mib = lambda x: f"{x/1024:.1f}"
 h = s.get("hybrid")
 hy = f"{us(h['margin_ns']['last'])}, {us(h['spin_ns']['p50'])} / {us(h['spin_ns']['p99'])}" if h else "—"
+by = " / ".join(str(h["slips_by_cause"][k]["slips"]) for k in ("overran", "woke_late", "stalled_in_spin")) if h else "—"
 slips = s["cycle_slips"]
 periods = s["cycles"] + slips
 steal = " / ".join(str(int(b) - int(a)) for a, b in zip(sys.argv[4].split(), sys.argv[5].split()))
-print(f"| {int(sys.argv[2])/1000:g} kHz | {sys.argv[3]} | {s['cycles']} | {slips} ({100*slips/max(periods,1):.3f} %) | "
+print(f"| {int(sys.argv[2])/1000:g} kHz | {sys.argv[3]} | {s['cycles']} | {slips} ({100*slips/max(periods,1):.3f} %) | {by} | "
       f"{us(e['p50'])} / {us(e['p99'])} / {us(e['p999'])} / {us(e['max'])} | {us(w['p50'])} / {us(w['p99'])} / {us(w['p999'])} | "
       f"{100*c['fraction']:.1f} % | {hy} | {mib(r['first'])} / {mib(r['max'])} / {mib(r['last'])} | {steal} |")
 PY

@@ -109,6 +109,17 @@ fn the_hybrid_wait_accounts_for_every_cycle() {
     assert_eq!(u(&s, "/hybrid/margin_ns/first"), cap, "starts at the cap");
     assert!(u(&s, "/hybrid/margin_ns/min") > 0);
     assert!(u(&s, "/hybrid/margin_ns/max") <= cap);
+    // Every slip is blamed on one part of the loop, and only waits that slipped are.
+    let cause = |k: &str, f: &str| u(&s, &format!("/hybrid/slips_by_cause/{k}/{f}"));
+    let causes = ["overran", "woke_late", "stalled_in_spin"];
+    assert_eq!(
+        causes.iter().map(|k| cause(k, "slips")).sum::<u64>(),
+        slips,
+        "{s}"
+    );
+    for k in causes {
+        assert!(cause(k, "waits") <= cause(k, "slips"), "{s}");
+    }
     // Counted periods cannot exceed the periods in the loop's wall time.
     let wall = u(&s, "/loop_cpu/wall_ns");
     assert!(cycles + slips <= wall / PERIOD_NS + 1, "{s}");

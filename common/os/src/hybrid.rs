@@ -152,6 +152,53 @@ impl MarginEstimator {
     }
 }
 
+/// Where a wait that found periods missed lost the time: which part of the loop was still
+/// running when the period after the one it should have served ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipCause {
+    /// The loop came back to wait only after that: its last cycle (computation,
+    /// publishing, housekeeping) ran past the deadline — or its thread was stalled while it
+    /// ran (on a VM, the vCPU taken away in mid-cycle).
+    Overran,
+    /// The sleep woke only after that: the timer's wake-up was late by more than a period
+    /// (the guest's scheduler, or the host running the halted vCPU late).
+    WokeLate,
+    /// The spin was still spinning then: the thread was stalled while it spun (at
+    /// SCHED_FIFO nothing in the guest preempts it for that long, so on a VM: the host).
+    StalledInSpin,
+}
+
+impl SlipCause {
+    /// Every cause, in the order of [`SlipCause::index`].
+    pub const ALL: [SlipCause; 3] = [
+        SlipCause::Overran,
+        SlipCause::WokeLate,
+        SlipCause::StalledInSpin,
+    ];
+
+    /// The position in [`SlipCause::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            SlipCause::Overran => 0,
+            SlipCause::WokeLate => 1,
+            SlipCause::StalledInSpin => 2,
+        }
+    }
+
+    /// The cause of a slip that became certain at `slip_point_ns` (the end of the period
+    /// after the deadline being waited for), from when the wait was entered and, if it
+    /// slept, when the sleep woke (all `CLOCK_MONOTONIC` ns).
+    pub fn of(entered_ns: u64, woke_ns: Option<u64>, slip_point_ns: u64) -> SlipCause {
+        if entered_ns >= slip_point_ns {
+            SlipCause::Overran
+        } else if woke_ns.is_some_and(|w| w >= slip_point_ns) {
+            SlipCause::WokeLate
+        } else {
+            SlipCause::StalledInSpin
+        }
+    }
+}
+
 /// What one hybrid wait did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct HybridWake {
@@ -169,6 +216,8 @@ pub struct HybridWake {
     pub spun_ns: u64,
     /// The margin (ns) this wait used.
     pub margin_ns: u64,
+    /// With slips (`count > 1`): where the loop lost the time; `None` otherwise.
+    pub cause: Option<SlipCause>,
 }
 
 impl HybridWake {
@@ -252,11 +301,14 @@ impl HybridTimer {
         let target = deadline.saturating_sub(margin);
         let mut slept = false;
         let mut sleep_late_ns = 0;
-        if now_ns() < target {
+        let entered = now_ns();
+        let mut woke_at = None;
+        if entered < target {
             self.sleep.arm_once_at(target)?;
             self.sleep_until_fired()?;
             let woke = now_ns();
             slept = true;
+            woke_at = Some(woke);
             sleep_late_ns = woke.saturating_sub(target);
             self.estimator.record(sleep_late_ns);
         }
@@ -272,6 +324,8 @@ impl HybridTimer {
         let count = passed - self.accounted;
         self.accounted = passed;
         let newest = self.first_expiry_ns + (passed - 1) * self.period_ns;
+        // A slip is certain once the period after `deadline` has ended too.
+        let cause = (count > 1).then(|| SlipCause::of(entered, woke_at, deadline + self.period_ns));
         Ok(HybridWake {
             count,
             late_ns: now - newest,
@@ -279,6 +333,7 @@ impl HybridTimer {
             sleep_late_ns,
             spun_ns,
             margin_ns: margin,
+            cause,
         })
     }
 
@@ -413,5 +468,30 @@ mod tests {
         assert_eq!(w.slips(), w.count - 1);
         assert!(!w.slept, "no sleep once the deadline has passed");
         assert_eq!(w.spun_ns, 0);
+        // The loop was busy past the next deadline: its cycle overran.
+        assert_eq!(w.cause, Some(SlipCause::Overran), "{w:?}");
+        assert_eq!(w0.cause.is_some(), w0.count > 1, "{w0:?}");
+    }
+
+    #[test]
+    fn a_slip_is_blamed_on_the_part_of_the_loop_running_when_it_became_certain() {
+        let point = 10_000;
+        assert_eq!(SlipCause::of(10_000, None, point), SlipCause::Overran);
+        assert_eq!(
+            SlipCause::of(12_000, Some(13_000), point),
+            SlipCause::Overran
+        );
+        assert_eq!(
+            SlipCause::of(2_000, Some(10_000), point),
+            SlipCause::WokeLate
+        );
+        assert_eq!(
+            SlipCause::of(2_000, Some(9_999), point),
+            SlipCause::StalledInSpin
+        );
+        assert_eq!(SlipCause::of(9_999, None, point), SlipCause::StalledInSpin);
+        for (i, c) in SlipCause::ALL.iter().enumerate() {
+            assert_eq!(c.index(), i);
+        }
     }
 }

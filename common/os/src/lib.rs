@@ -22,7 +22,9 @@ pub mod wait;
 
 pub use background::{Background, enter_background};
 pub use clock::{SleepError, now_ns, sleep_until_ns, thread_cpu_ns};
-pub use hybrid::{HybridError, HybridSettings, HybridTimer, HybridWake, MarginEstimator};
+pub use hybrid::{
+    HybridError, HybridSettings, HybridTimer, HybridWake, MarginEstimator, SlipCause,
+};
 pub use realtime::{Realtime, RealtimeError, enter_realtime};
 pub use timer::{Expirations, PeriodicTimer, TimerError};
 pub use wait::{MAX_FDS, WaitError, Woke, raw_fd, wait_readable};

@@ -18,6 +18,29 @@ pub struct RunStats {
     pub sleeps: u64,
     /// Hybrid wait: the margin (ns) of the first and the last wait, and its range.
     pub margin_ns: MarginRange,
+    /// Hybrid wait: the waits that found periods missed and the slips they counted, by
+    /// [`edm_os::SlipCause`] (its `index`).
+    slip_causes: [SlipTally; 3],
+}
+
+/// Waits that found periods missed, and the slips they counted.
+#[derive(Debug, Clone, Copy, Serialize, Default, PartialEq, Eq)]
+pub struct SlipTally {
+    pub waits: u64,
+    pub slips: u64,
+}
+
+/// The hybrid wait's slips by where the loop lost the time (`edm_os::SlipCause`); the
+/// three `slips` add up to the run's `cycle_slips`.
+#[derive(Debug, Clone, Copy, Serialize, Default, PartialEq, Eq)]
+pub struct SlipsByCause {
+    /// The loop came back to wait a period or more after its deadline (its cycle ran long,
+    /// or its thread was stalled while it ran).
+    pub overran: SlipTally,
+    /// The sleep woke a period or more after its deadline.
+    pub woke_late: SlipTally,
+    /// The thread was stalled for a period or more while it spun.
+    pub stalled_in_spin: SlipTally,
 }
 
 /// The hybrid wait's margin over a run (ns).
@@ -80,6 +103,7 @@ pub struct HybridSummary {
     pub margin_ns: MarginRange,
     /// The cap on the margin (`hybrid_max_spin_fraction` × period).
     pub max_margin_ns: u64,
+    pub slips_by_cause: SlipsByCause,
 }
 
 /// The summary written at exit (`--stats-json`).
@@ -138,6 +162,7 @@ impl RunStats {
             slips: 0,
             sleeps: 0,
             margin_ns: MarginRange::default(),
+            slip_causes: [SlipTally::default(); 3],
         })
     }
 
@@ -158,6 +183,11 @@ impl RunStats {
             self.sleep_late_ns.saturating_record(w.sleep_late_ns.max(1));
         }
         self.margin_ns.record(w.margin_ns, first);
+        if let Some(cause) = w.cause {
+            let tally = &mut self.slip_causes[cause.index()];
+            tally.waits += 1;
+            tally.slips += w.slips();
+        }
     }
 
     /// The summary; `hybrid_cap_ns` is `Some(max margin)` when the hybrid wait ran.
@@ -188,6 +218,11 @@ impl RunStats {
                 spin_ns: Percentiles::of(&self.spin_ns),
                 margin_ns: self.margin_ns,
                 max_margin_ns: cap,
+                slips_by_cause: SlipsByCause {
+                    overran: self.slip_causes[edm_os::SlipCause::Overran.index()],
+                    woke_late: self.slip_causes[edm_os::SlipCause::WokeLate.index()],
+                    stalled_in_spin: self.slip_causes[edm_os::SlipCause::StalledInSpin.index()],
+                },
             }),
         }
     }
