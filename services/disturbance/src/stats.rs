@@ -248,3 +248,55 @@ pub fn resident_kib() -> Option<u64> {
     let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) };
     Some(pages * u64::try_from(page).ok()? / 1024)
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use edm_os::{HybridWake, SlipCause};
+
+    fn wake(count: u64, cause: Option<SlipCause>) -> HybridWake {
+        HybridWake {
+            count,
+            late_ns: 10,
+            slept: true,
+            sleep_late_ns: 20,
+            spun_ns: 30,
+            margin_ns: 40,
+            cause,
+        }
+    }
+
+    #[test]
+    fn slips_are_tallied_under_the_cause_each_wait_gives() {
+        let mut s = RunStats::new().unwrap();
+        for w in [
+            wake(1, None),
+            wake(3, Some(SlipCause::WokeLate)),
+            wake(2, Some(SlipCause::Overran)),
+            wake(5, Some(SlipCause::WokeLate)),
+            wake(2, Some(SlipCause::StalledInSpin)),
+        ] {
+            s.record_hybrid(&w);
+        }
+        let facts = RunFacts {
+            period_ns: 1_000_000,
+            duration_s: 1.0,
+            accepted: 0,
+            rejected: 0,
+            rss: RssSummary::default(),
+            loop_cpu: CpuUse::default(),
+            hybrid_cap_ns: Some(500_000),
+        };
+        let by = s.summary(facts).hybrid.unwrap().slips_by_cause;
+        assert_eq!(by.overran, SlipTally { waits: 1, slips: 1 });
+        assert_eq!(by.woke_late, SlipTally { waits: 2, slips: 6 });
+        assert_eq!(by.stalled_in_spin, SlipTally { waits: 1, slips: 1 });
+        // Without the hybrid wait there is no hybrid summary at all.
+        let facts = RunFacts {
+            hybrid_cap_ns: None,
+            ..facts
+        };
+        assert!(s.summary(facts).hybrid.is_none());
+    }
+}
