@@ -22,6 +22,31 @@ fn edm(p: &Pipeline, args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `edm bench latency` with `args` and the settings every test here shares (20 warm-up
+/// commands, the table2 model, JSON, and a 20 s timeout: a stalled machine may hold a
+/// report for long, and late is not lost); it must succeed, and its JSON is returned.
+fn latency_json(p: &Pipeline, args: &[&str]) -> Value {
+    let mut all = vec!["bench", "latency"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&[
+        "--warmup",
+        "20",
+        "--model",
+        "table2_three_link",
+        "--format",
+        "json",
+        "--timeout-ms",
+        "20000",
+    ]);
+    let out = edm(p, &all);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn ordered(v: &Value) {
     let keys = ["min", "p50", "p90", "p99", "p999", "max"];
     let xs: Vec<f64> = keys.iter().map(|k| v[*k].as_f64().unwrap()).collect();
@@ -36,11 +61,9 @@ fn ordered(v: &Value) {
 fn both_transports_answer_every_command_and_report_the_documented_shape() {
     let p = Pipeline::new("latency");
     for mode in ["poll", "event"] {
-        let out = edm(
+        let v = latency_json(
             &p,
             &[
-                "bench",
-                "latency",
                 "--transport",
                 "both",
                 "--mode",
@@ -49,20 +72,8 @@ fn both_transports_answer_every_command_and_report_the_documented_shape() {
                 "0",
                 "--samples",
                 "300",
-                "--warmup",
-                "20",
-                "--model",
-                "table2_three_link",
-                "--format",
-                "json",
-                // A stalled machine may hold a report for long: late is not lost.
-                "--timeout-ms",
-                "20000",
             ],
         );
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{mode}: {stderr}");
-        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["mode"], mode);
         assert_eq!(v["model"], "table2_three_link");
         for t in ["iceoryx2", "uds"] {
@@ -95,11 +106,9 @@ fn both_transports_answer_every_command_and_report_the_documented_shape() {
 #[test]
 fn a_spinning_pacer_splits_every_sample_by_whether_its_cpu_stalled_before_the_send() {
     let p = Pipeline::new("latency-pacing");
-    let out = edm(
+    let v = latency_json(
         &p,
         &[
-            "bench",
-            "latency",
             "--transport",
             "uds",
             "--mode",
@@ -110,22 +119,8 @@ fn a_spinning_pacer_splits_every_sample_by_whether_its_cpu_stalled_before_the_se
             "2000",
             "--samples",
             "400",
-            "--warmup",
-            "20",
-            "--model",
-            "table2_three_link",
-            "--format",
-            "json",
-            "--timeout-ms",
-            "20000",
         ],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let s = &v["uds"];
     assert_eq!(s["received"], 400, "{s}");
     let pacing = &s["pacing"];

@@ -22,6 +22,21 @@ use serde_json::Value;
 
 const SECOND: Duration = Duration::from_secs(1);
 
+/// The documented blocks the offline test exercises (no pipeline needed); the pipeline
+/// test checks that it ran every other one.
+const OFFLINE: [&str; 6] = [
+    "model-check",
+    "z2",
+    "bench-kernel",
+    "bench-stalls",
+    "map-2",
+    "map-3",
+];
+
+fn offline_ids() -> BTreeSet<String> {
+    OFFLINE.map(String::from).into()
+}
+
 /// `id → [(path, keys)]` from the doc's ```` ```cli-json id ```` blocks.
 type Schema = BTreeMap<String, Vec<(String, BTreeSet<String>)>>;
 
@@ -230,16 +245,7 @@ fn offline_commands_print_the_documented_keys_and_the_map_files_hold_the_kernels
         &read_json(&three.join("map.json")),
     );
     std::fs::remove_dir_all(&tmp).unwrap();
-    let offline: BTreeSet<String> = [
-        "model-check",
-        "z2",
-        "bench-kernel",
-        "bench-stalls",
-        "map-2",
-        "map-3",
-    ]
-    .map(String::from)
-    .into();
+    let offline = offline_ids();
     assert_eq!(used, offline);
 }
 
@@ -450,16 +456,7 @@ fn pipeline_commands_print_the_documented_keys_and_every_process_stops_on_sigint
     assert!(left.is_empty(), "left after SIGINT: {left:?}");
 
     let documented: BTreeSet<String> = schema.keys().cloned().collect();
-    let offline: BTreeSet<String> = [
-        "model-check",
-        "z2",
-        "bench-kernel",
-        "bench-stalls",
-        "map-2",
-        "map-3",
-    ]
-    .map(String::from)
-    .into();
+    let offline = offline_ids();
     let not_run: Vec<&String> = documented
         .difference(&used)
         .filter(|id| !offline.contains(*id))
