@@ -169,22 +169,6 @@ pub enum SlipCause {
 }
 
 impl SlipCause {
-    /// Every cause, in the order of [`SlipCause::index`].
-    pub const ALL: [SlipCause; 3] = [
-        SlipCause::Overran,
-        SlipCause::WokeLate,
-        SlipCause::StalledInSpin,
-    ];
-
-    /// The position in [`SlipCause::ALL`].
-    pub fn index(self) -> usize {
-        match self {
-            SlipCause::Overran => 0,
-            SlipCause::WokeLate => 1,
-            SlipCause::StalledInSpin => 2,
-        }
-    }
-
     /// The cause of a slip that became certain at `slip_point_ns` (the end of the period
     /// after the deadline being waited for), from when the wait was entered and, if it
     /// slept, when the sleep woke (all `CLOCK_MONOTONIC` ns).
@@ -490,8 +474,5 @@ mod tests {
             SlipCause::StalledInSpin
         );
         assert_eq!(SlipCause::of(9_999, None, point), SlipCause::StalledInSpin);
-        for (i, c) in SlipCause::ALL.iter().enumerate() {
-            assert_eq!(c.index(), i);
-        }
     }
 }

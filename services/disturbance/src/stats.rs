@@ -19,8 +19,8 @@ pub struct RunStats {
     /// Hybrid wait: the margin (ns) of the first and the last wait, and its range.
     pub margin_ns: MarginRange,
     /// Hybrid wait: the waits that found periods missed and the slips they counted, by
-    /// [`edm_os::SlipCause`] (its `index`).
-    slip_causes: [SlipTally; 3],
+    /// cause.
+    slips_by_cause: SlipsByCause,
 }
 
 /// Waits that found periods missed, and the slips they counted.
@@ -41,6 +41,16 @@ pub struct SlipsByCause {
     pub woke_late: SlipTally,
     /// The thread was stalled for a period or more while it spun.
     pub stalled_in_spin: SlipTally,
+}
+
+impl SlipsByCause {
+    fn tally_mut(&mut self, cause: edm_os::SlipCause) -> &mut SlipTally {
+        match cause {
+            edm_os::SlipCause::Overran => &mut self.overran,
+            edm_os::SlipCause::WokeLate => &mut self.woke_late,
+            edm_os::SlipCause::StalledInSpin => &mut self.stalled_in_spin,
+        }
+    }
 }
 
 /// The hybrid wait's margin over a run (ns).
@@ -162,7 +172,7 @@ impl RunStats {
             slips: 0,
             sleeps: 0,
             margin_ns: MarginRange::default(),
-            slip_causes: [SlipTally::default(); 3],
+            slips_by_cause: SlipsByCause::default(),
         })
     }
 
@@ -184,7 +194,7 @@ impl RunStats {
         }
         self.margin_ns.record(w.margin_ns, first);
         if let Some(cause) = w.cause {
-            let tally = &mut self.slip_causes[cause.index()];
+            let tally = self.slips_by_cause.tally_mut(cause);
             tally.waits += 1;
             tally.slips += w.slips();
         }
@@ -218,11 +228,7 @@ impl RunStats {
                 spin_ns: Percentiles::of(&self.spin_ns),
                 margin_ns: self.margin_ns,
                 max_margin_ns: cap,
-                slips_by_cause: SlipsByCause {
-                    overran: self.slip_causes[edm_os::SlipCause::Overran.index()],
-                    woke_late: self.slip_causes[edm_os::SlipCause::WokeLate.index()],
-                    stalled_in_spin: self.slip_causes[edm_os::SlipCause::StalledInSpin.index()],
-                },
+                slips_by_cause: self.slips_by_cause,
             }),
         }
     }

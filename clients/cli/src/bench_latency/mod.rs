@@ -123,15 +123,40 @@ pub(crate) struct Measured {
 /// The samples of a spinning pacer, split by whether its CPU stalled before the send.
 #[derive(Debug)]
 pub(crate) struct PacingSplit {
-    pub after_stall: Histogram<u64>,
-    pub to_service_after_stall: Histogram<u64>,
-    pub clean: Histogram<u64>,
-    pub to_service_clean: Histogram<u64>,
+    pub after_stall: PacingClass,
+    pub clean: PacingClass,
+}
+
+/// One class of [`PacingSplit`]: its samples' whole time and time to the service (ns).
+#[derive(Debug)]
+pub(crate) struct PacingClass {
+    pub total: Histogram<u64>,
+    pub to_service: Histogram<u64>,
+}
+
+/// A latency histogram: 1 ns to 10 s at 3 significant digits.
+fn histogram() -> Result<Histogram<u64>, hdrhistogram::CreationError> {
+    Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3)
 }
 
 impl Measured {
-    fn new() -> anyhow::Result<Measured> {
-        let h = || Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3);
+    /// Empty histograms; with `paced`, the split of a spinning pacer too.
+    fn new(paced: bool) -> anyhow::Result<Measured> {
+        let h = histogram;
+        let class = || -> anyhow::Result<PacingClass> {
+            Ok(PacingClass {
+                total: h()?,
+                to_service: h()?,
+            })
+        };
+        let pacing = if paced {
+            Some(PacingSplit {
+                after_stall: class()?,
+                clean: class()?,
+            })
+        } else {
+            None
+        };
         Ok(Measured {
             sent: 0,
             received: 0,
@@ -139,19 +164,8 @@ impl Measured {
             to_service: h()?,
             compute: h()?,
             back: h()?,
-            pacing: None,
+            pacing,
         })
-    }
-
-    fn with_pacing_split(mut self) -> anyhow::Result<Measured> {
-        let h = || Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3);
-        self.pacing = Some(PacingSplit {
-            after_stall: h()?,
-            to_service_after_stall: h()?,
-            clean: h()?,
-            to_service_clean: h()?,
-        });
-        Ok(self)
     }
 }
 
@@ -404,10 +418,7 @@ fn drive(
     args: &LatencyArgs,
 ) -> anyhow::Result<Measured> {
     let mut pacer = Pacer::new(args)?;
-    let mut m = match pacer {
-        Pacer::Spin { .. } => Measured::new()?.with_pacing_split()?,
-        _ => Measured::new()?,
-    };
+    let mut m = Measured::new(matches!(pacer, Pacer::Spin { .. }))?;
     let timeout_ns = (args.timeout_ms * 1e6) as u64;
     let mut sequence = 0u64;
     // The longest gap in the pacer's clock reads before this send (ns; 0 unless it spins).
@@ -437,13 +448,13 @@ fn drive(
                 .saturating_record(held.saturating_sub(r.compute_stamp_ns).max(1));
             if let Some(split) = &mut m.pacing {
                 let to_service = started.saturating_sub(command.stamp_ns).max(1);
-                let (all, to) = if paced_gap_ns >= PACING_STALL_NS {
-                    (&mut split.after_stall, &mut split.to_service_after_stall)
+                let class = if paced_gap_ns >= PACING_STALL_NS {
+                    &mut split.after_stall
                 } else {
-                    (&mut split.clean, &mut split.to_service_clean)
+                    &mut split.clean
                 };
-                all.saturating_record(total.max(1));
-                to.saturating_record(to_service);
+                class.total.saturating_record(total.max(1));
+                class.to_service.saturating_record(to_service);
             }
         }
         link.prepare_next()?;

@@ -5,7 +5,7 @@
 use hdrhistogram::Histogram;
 use serde_json::{Value, json};
 
-use super::{LatencyArgs, Measured, PACING_STALL_NS, PacingSplit, Transport};
+use super::{LatencyArgs, Measured, PACING_STALL_NS, PacingClass, PacingSplit, Transport};
 use crate::Format;
 
 const LEVELS: [(&str, f64); 4] = [("p50", 0.5), ("p90", 0.9), ("p99", 0.99), ("p999", 0.999)];
@@ -48,17 +48,17 @@ fn transport_json(m: &Measured) -> Value {
 /// The spinning pacer's split: the samples sent after a stall of the commander's CPU and
 /// the others, each with its count, latency and time to the service.
 fn pacing_json(p: &PacingSplit) -> Value {
-    let class = |all: &Histogram<u64>, to: &Histogram<u64>| {
+    let class = |c: &PacingClass| {
         json!({
-            "samples": all.len(),
-            "latency_us": percentiles_us(all),
-            "to_service_us": percentiles_us(to),
+            "samples": c.total.len(),
+            "latency_us": percentiles_us(&c.total),
+            "to_service_us": percentiles_us(&c.to_service),
         })
     };
     json!({
         "stall_threshold_us": PACING_STALL_NS as f64 / 1000.0,
-        "after_stall": class(&p.after_stall, &p.to_service_after_stall),
-        "clean": class(&p.clean, &p.to_service_clean),
+        "after_stall": class(&p.after_stall),
+        "clean": class(&p.clean),
     })
 }
 
